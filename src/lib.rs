@@ -1,0 +1,33 @@
+//! # sobot
+//!
+//! Program mobile robots and simulate them, headless and fast. sobot starts
+//! as a faithful port of *Sobot Rimulator* (a Khepera III with nine
+//! infrared sensors and two wheel encoders, steered to a goal by a
+//! supervisor state machine) and grows from there.
+//!
+//! - [`hal`]: the traits a robot implements (sensors, encoders, wheels) and
+//!   the plain data that describes its body.
+//! - [`controllers`] and [`supervisor`]: the robot's brain, pure math on
+//!   estimated state, generic over the HAL.
+//! - `world`, `map`, `sim` and `plot` (feature `sim`, on by default): the
+//!   rapier2d world that simulates robots, the TOML map format, the run
+//!   loop with its trajectory CSV, and PNG plots.
+//!
+//! With `--no-default-features` only the brain is built (no rapier, parry,
+//! clap or image), for embedding in a real robot.
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod controllers;
+pub mod geometry;
+pub mod hal;
+pub mod supervisor;
+
+#[cfg(feature = "sim")]
+pub mod map;
+#[cfg(feature = "sim")]
+pub mod plot;
+#[cfg(feature = "sim")]
+pub mod sim;
+#[cfg(feature = "sim")]
+pub mod world;

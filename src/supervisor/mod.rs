@@ -1,0 +1,391 @@
+//! The supervisor: the robot's brain. Each control loop it reads the
+//! sensors and encoders through the [HAL](crate::hal), updates its
+//! odometry, recomputes every controller's heading, lets the state machine
+//! pick the active controller, and sends that controller's command to the
+//! wheels.
+//!
+//! It is generic over the HAL traits and knows nothing of the simulator:
+//! the same code drives a simulated Khepera III and a real one.
+
+mod odometry;
+mod state;
+
+pub use odometry::Odometry;
+pub use state::{next_state, Conditions, State};
+
+use crate::controllers::{AvoidObstacles, Command, FollowWall, GoToGoal, Perception, Side, WallEstimate};
+use crate::geometry::{cross, Pose};
+use crate::hal::{Robot, RobotDescription, SensorResponse};
+use core::fmt;
+use nalgebra::Vector2;
+
+/// Thresholds and sensor roles of the supervisor's state machine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SupervisorConfig {
+    /// The goal counts as reached within this distance (m).
+    pub goal_radius_m: f64,
+    /// A forward obstacle closer than this is a danger (m).
+    pub danger_distance_m: f64,
+    /// A forward obstacle closer than this starts wall following (m).
+    pub obstacle_distance_m: f64,
+    /// How much closer to the goal counts as progress (m).
+    pub progress_epsilon_m: f64,
+    /// Sensors whose distances the danger and obstacle conditions check.
+    pub forward_sensors: Vec<usize>,
+    /// Sensors that see the wall when sliding left (the right-hand side), rear to front.
+    pub slide_left_sensors: Vec<usize>,
+    /// Sensors that see the wall when sliding right (the left-hand side), rear to front.
+    pub slide_right_sensors: Vec<usize>,
+}
+
+impl SupervisorConfig {
+    /// The reference's thresholds, with sensor roles taken from the
+    /// sensors' headings: forward = looking less than 90° off the nose;
+    /// each side's sensors = looking to that side, ordered rear to front.
+    /// For the Khepera III this gives the reference's sets (1..=6; 7,6,5,4; 0,1,2,3).
+    pub fn for_robot(robot: &RobotDescription) -> Self {
+        use core::f64::consts::{FRAC_PI_2, PI};
+        let headings: Vec<(usize, f64)> = robot
+            .sensors
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (i, crate::geometry::normalize_angle(s.heading_rad)))
+            .collect();
+        let pick = |keep: &dyn Fn(f64) -> bool| -> Vec<(usize, f64)> {
+            headings.iter().copied().filter(|&(_, h)| keep(h)).collect()
+        };
+        let forward = pick(&|h| h.abs() < FRAC_PI_2).into_iter().map(|(i, _)| i).collect();
+        let side_limit = PI - 1e-9;
+        let mut right = pick(&|h| h < 0.0 && h > -side_limit);
+        right.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let mut left = pick(&|h| h > 0.0 && h < side_limit);
+        left.sort_by(|a, b| b.1.total_cmp(&a.1));
+        SupervisorConfig {
+            goal_radius_m: 0.05,
+            danger_distance_m: 0.04,
+            obstacle_distance_m: 0.15,
+            progress_epsilon_m: 0.05,
+            forward_sensors: forward,
+            slide_left_sensors: right.into_iter().map(|(i, _)| i).collect(),
+            slide_right_sensors: left.into_iter().map(|(i, _)| i).collect(),
+        }
+    }
+}
+
+/// Why a control loop could not command the wheels.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SupervisorError<E> {
+    /// Reading a sensor or encoder, or setting the drive, failed. The
+    /// supervisor has tried to stop the wheels.
+    Hardware(E),
+    /// A controller produced a non-finite command (e.g. from a non-finite
+    /// sensor distance). The wheels were told to stop instead.
+    NonFiniteCommand(Command),
+}
+
+impl<E: fmt::Debug> fmt::Display for SupervisorError<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SupervisorError::Hardware(e) => write!(f, "robot hardware error: {e:?}"),
+            SupervisorError::NonFiniteCommand(c) => write!(
+                f,
+                "controller produced a non-finite command (v = {}, omega = {}); wheels stopped",
+                c.v_m_s, c.omega_rad_s
+            ),
+        }
+    }
+}
+
+impl<E: fmt::Debug> std::error::Error for SupervisorError<E> {}
+
+/// What one control loop did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopReport {
+    /// The state after this loop.
+    pub state: State,
+    /// The command after the speed limits (zero at the goal).
+    pub command: Command,
+    /// The wheel drive rates sent `[left, right]` (rad/s), or `None` when
+    /// the goal was reached and nothing was sent.
+    pub wheel_rates_rad_s: Option<[f64; 2]>,
+}
+
+/// Every controller's heading this loop (robot frame), as the state machine compares them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Headings {
+    /// Towards the goal.
+    pub go_to_goal: Vector2<f64>,
+    /// Away from obstacles.
+    pub avoid_obstacles: Vector2<f64>,
+    /// Sliding left along a wall on the right.
+    pub follow_left: WallEstimate,
+    /// Sliding right along a wall on the left.
+    pub follow_right: WallEstimate,
+}
+
+/// The classic supervisor of the reference simulator: go-to-goal,
+/// avoid-obstacles and follow-wall (both sides) under a state machine.
+#[derive(Debug, Clone)]
+pub struct Supervisor {
+    config: SupervisorConfig,
+    responses: Vec<SensorResponse>,
+    placements: Vec<Pose>,
+    v_max: f64,
+    omega_max: f64,
+    wheel_radius_m: f64,
+    wheel_base_m: f64,
+    goal: Vector2<f64>,
+    odometry: Odometry,
+    state: State,
+    best_distance_m: f64,
+    time_s: f64,
+    readings: Vec<u32>,
+    perception: Perception,
+    headings: Headings,
+    go_to_goal: GoToGoal,
+    avoid_obstacles: AvoidObstacles,
+    follow_wall: FollowWall,
+}
+
+impl Supervisor {
+    /// A supervisor for `robot` that believes it starts at `start` and
+    /// heads for `goal` (world frame, m), with the reference's settings.
+    pub fn new(robot: &RobotDescription, start: Pose, goal: [f64; 2]) -> Self {
+        Self::with_config(robot, start, goal, SupervisorConfig::for_robot(robot))
+    }
+
+    /// As [`Supervisor::new`], with other thresholds or sensor roles.
+    pub fn with_config(robot: &RobotDescription, start: Pose, goal: [f64; 2], config: SupervisorConfig) -> Self {
+        let n = robot.sensors.len();
+        let idle_wall = WallEstimate {
+            heading: Vector2::zeros(),
+            points: [Vector2::zeros(); 2],
+            along: Vector2::zeros(),
+            to_wall: Vector2::zeros(),
+            perpendicular: Vector2::zeros(),
+        };
+        Supervisor {
+            config,
+            responses: robot.sensors.iter().map(|s| s.response).collect(),
+            placements: robot
+                .sensors
+                .iter()
+                .map(|s| Pose::new(s.x_m, s.y_m, s.heading_rad))
+                .collect(),
+            v_max: robot.max_speed_m_s,
+            omega_max: robot.max_turn_rate_rad_s,
+            wheel_radius_m: robot.wheel_radius_m,
+            wheel_base_m: robot.wheel_base_m,
+            goal: Vector2::from(goal),
+            odometry: Odometry::new(start, robot.wheel_radius_m, robot.wheel_base_m, robot.ticks_per_revolution),
+            state: State::GoToGoal,
+            best_distance_m: f64::INFINITY,
+            time_s: 0.0,
+            readings: vec![0; n],
+            perception: Perception {
+                distances_m: vec![0.0; n],
+                detections: vec![false; n],
+                obstacle_points: vec![Vector2::zeros(); n],
+            },
+            headings: Headings {
+                go_to_goal: Vector2::zeros(),
+                avoid_obstacles: Vector2::zeros(),
+                follow_left: idle_wall,
+                follow_right: idle_wall,
+            },
+            go_to_goal: GoToGoal::default(),
+            avoid_obstacles: AvoidObstacles::new(&robot.sensors),
+            follow_wall: FollowWall::default(),
+        }
+    }
+
+    /// Runs one control loop of `dt_s` seconds on `robot`.
+    ///
+    /// At the goal nothing is sent to the wheels (and nothing is sent on
+    /// later loops). On a hardware error or a non-finite command the
+    /// supervisor commands the wheels to stop and returns the error; it
+    /// does not drive on garbage.
+    ///
+    /// # Errors
+    /// [`SupervisorError`], as above.
+    pub fn control_loop<R: Robot>(&mut self, robot: &mut R, dt_s: f64) -> Result<LoopReport, SupervisorError<R::Error>> {
+        if self.state == State::AtGoal {
+            return Ok(self.idle_report());
+        }
+        self.time_s += dt_s;
+        if let Err(e) = self.sense(robot) {
+            let _ = robot.set_wheel_drive_rates(0.0, 0.0);
+            return Err(SupervisorError::Hardware(e));
+        }
+        self.update_headings();
+        self.update_state();
+        if self.state == State::AtGoal {
+            return Ok(self.idle_report());
+        }
+        let raw = match self.state {
+            State::GoToGoal => self.go_to_goal.execute(self.headings.go_to_goal, self.time_s, self.v_max),
+            State::AvoidObstacles => {
+                self.avoid_obstacles.execute(self.headings.avoid_obstacles, self.time_s, self.v_max)
+            }
+            State::SlideLeft => self.follow_wall.execute(self.headings.follow_left.heading, self.time_s, self.v_max),
+            State::SlideRight => self.follow_wall.execute(self.headings.follow_right.heading, self.time_s, self.v_max),
+            State::AtGoal => Command::default(),
+        };
+        if !(raw.v_m_s.is_finite() && raw.omega_rad_s.is_finite()) {
+            let _ = robot.set_wheel_drive_rates(0.0, 0.0);
+            return Err(SupervisorError::NonFiniteCommand(raw));
+        }
+        let command = Command {
+            v_m_s: raw.v_m_s.clamp(-self.v_max, self.v_max),
+            omega_rad_s: raw.omega_rad_s.clamp(-self.omega_max, self.omega_max),
+        };
+        let rates = self.unicycle_to_differential(command);
+        robot
+            .set_wheel_drive_rates(rates[0], rates[1])
+            .map_err(SupervisorError::Hardware)?;
+        Ok(LoopReport {
+            state: self.state,
+            command,
+            wheel_rates_rad_s: Some(rates),
+        })
+    }
+
+    fn idle_report(&self) -> LoopReport {
+        LoopReport {
+            state: self.state,
+            command: Command::default(),
+            wheel_rates_rad_s: None,
+        }
+    }
+
+    /// Sensor distances, detections, obstacle points, and odometry.
+    fn sense<R: Robot>(&mut self, robot: &mut R) -> Result<(), R::Error> {
+        robot.read_proximity_sensors(&mut self.readings)?;
+        let p = &mut self.perception;
+        for (i, (&reading, response)) in self.readings.iter().zip(&self.responses).enumerate() {
+            let d = response.distance(reading);
+            p.distances_m[i] = d;
+            p.detections[i] = response.detects(d);
+            p.obstacle_points[i] = self.placements[i].transform_point(Vector2::new(d, 0.0));
+        }
+        let ticks = robot.read_wheel_encoders()?;
+        self.odometry.update(ticks);
+        Ok(())
+    }
+
+    fn update_headings(&mut self) {
+        let pose = self.odometry.pose;
+        self.headings.go_to_goal = GoToGoal::heading(&pose, self.goal);
+        self.headings.avoid_obstacles = self.avoid_obstacles.heading(&self.perception);
+        self.headings.follow_left =
+            self.follow_wall.estimate(Side::Left, &self.config.slide_left_sensors, &self.perception);
+        self.headings.follow_right =
+            self.follow_wall.estimate(Side::Right, &self.config.slide_right_sensors, &self.perception);
+    }
+
+    /// The conditions the state machine sees this loop.
+    pub fn conditions(&self) -> Conditions {
+        let c = &self.config;
+        let distance = self.distance_to_goal_m();
+        let forward_below = |limit: f64| {
+            c.forward_sensors
+                .iter()
+                .any(|&i| self.perception.distances_m.get(i).is_some_and(|&d| d < limit))
+        };
+        let h = &self.headings;
+        Conditions {
+            at_goal: distance < c.goal_radius_m,
+            danger: forward_below(c.danger_distance_m),
+            at_obstacle: forward_below(c.obstacle_distance_m),
+            progress_made: distance < self.best_distance_m - c.progress_epsilon_m,
+            slide_left: slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_left.heading),
+            slide_right: slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_right.heading),
+        }
+    }
+
+    fn update_state(&mut self) {
+        let next = next_state(self.state, &self.conditions());
+        self.set_state(next);
+    }
+
+    /// The one place the state changes.
+    fn set_state(&mut self, next: State) {
+        if next == self.state {
+            return;
+        }
+        if matches!(next, State::SlideLeft | State::SlideRight) {
+            self.best_distance_m = self.best_distance_m.min(self.distance_to_goal_m());
+        }
+        self.state = next;
+    }
+
+    fn unicycle_to_differential(&self, c: Command) -> [f64; 2] {
+        let (r, l) = (self.wheel_radius_m, self.wheel_base_m);
+        [
+            ((2.0 * c.v_m_s) - (c.omega_rad_s * l)) / (2.0 * r),
+            ((2.0 * c.v_m_s) + (c.omega_rad_s * l)) / (2.0 * r),
+        ]
+    }
+
+    /// Distance from the estimated position to the goal (m).
+    pub fn distance_to_goal_m(&self) -> f64 {
+        (self.odometry.pose.position() - self.goal).norm()
+    }
+
+    /// The current state.
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The odometry's pose estimate (world frame).
+    pub fn estimated_pose(&self) -> Pose {
+        self.odometry.pose
+    }
+
+    /// The goal (world frame, m).
+    pub fn goal(&self) -> Vector2<f64> {
+        self.goal
+    }
+
+    /// This loop's sensor distances, detections and obstacle points.
+    pub fn perception(&self) -> &Perception {
+        &self.perception
+    }
+
+    /// This loop's raw sensor readings.
+    pub fn readings(&self) -> &[u32] {
+        &self.readings
+    }
+
+    /// Every controller's heading this loop.
+    pub fn headings(&self) -> &Headings {
+        &self.headings
+    }
+
+    /// Time since the supervisor started (s), advanced by each loop's `dt`.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+}
+
+/// The reference's slide test: sliding along `fw` keeps between the
+/// avoidance and goal directions when all three cross products agree in sign.
+fn slides_towards_goal(gtg: Vector2<f64>, ao: Vector2<f64>, fw: Vector2<f64>) -> bool {
+    let ao_gtg = cross(ao, gtg);
+    let ao_fw = cross(ao, fw);
+    let fw_gtg = cross(fw, gtg);
+    (ao_gtg > 0.0 && ao_fw > 0.0 && fw_gtg > 0.0) || (ao_gtg <= 0.0 && ao_fw <= 0.0 && fw_gtg <= 0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn khepera_sensor_roles_match_the_reference() {
+        let c = SupervisorConfig::for_robot(&RobotDescription::khepera_iii());
+        assert_eq!(c.forward_sensors, vec![1, 2, 3, 4, 5, 6]);
+        assert_eq!(c.slide_left_sensors, vec![7, 6, 5, 4]);
+        assert_eq!(c.slide_right_sensors, vec![0, 1, 2, 3]);
+    }
+}

@@ -1,0 +1,327 @@
+//! The simulated world: robots as kinematic rapier2d bodies, obstacles as
+//! fixed colliders, collisions from rapier's intersection detection, and
+//! infrared sensors as parry ray casts through the broad phase's BVH.
+//!
+//! This is the only module that names rapier or parry types: an upgrade of
+//! rapier touches this folder alone.
+//!
+//! One [`World::step`] does what the reference does, in its order:
+//! 1. every robot moves with the wheel rates it holds, and its encoders advance;
+//! 2. collision detection runs; a robot overlapping any other solid has collided
+//!    (and stays where it is from then on);
+//! 3. every other robot's sensors are updated from ray casts.
+//!
+//! The supervisors run between steps, through the HAL that [`SimRobot`]
+//! implements.
+
+mod obstacles;
+mod robot;
+
+pub use robot::SimRobot;
+
+use crate::geometry::Pose;
+use crate::hal::RobotDescription;
+use crate::map::{Map, Obstacle};
+use rapier2d_f64::prelude::{
+    ActiveCollisionTypes, BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet, CollisionPipeline,
+    IslandManager, NarrowPhase, QueryFilter, Ray, RigidBodyBuilder, RigidBodySet, Vector,
+};
+
+/// Why a world could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum WorldError {
+    /// An obstacle's shape cannot be made into a collider.
+    #[error("obstacle {index}: {message}")]
+    Obstacle {
+        /// 0-based index in the map.
+        index: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The robot description is unusable.
+    #[error("robot {index}: {message}")]
+    Robot {
+        /// 0-based index of the robot.
+        index: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Robots and obstacles in rapier2d's collision structures.
+pub struct World {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    islands: IslandManager,
+    pipeline: CollisionPipeline,
+    robots: Vec<SimRobot>,
+    obstacles: Vec<ColliderHandle>,
+    time_s: f64,
+}
+
+impl core::fmt::Debug for World {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("World")
+            .field("robots", &self.robots)
+            .field("obstacles", &self.obstacles.len())
+            .field("time_s", &self.time_s)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Default for World {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl World {
+    /// An empty world at time zero.
+    pub fn new() -> Self {
+        World {
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            islands: IslandManager::new(),
+            pipeline: CollisionPipeline::new(),
+            robots: Vec::new(),
+            obstacles: Vec::new(),
+            time_s: 0.0,
+        }
+    }
+
+    /// The world of `map` with one `robot` at the map's start pose,
+    /// collision detection run and the sensors read once.
+    ///
+    /// # Errors
+    /// [`WorldError`] for an obstacle or robot rapier cannot represent.
+    pub fn from_map(map: &Map, robot: &RobotDescription) -> Result<Self, WorldError> {
+        let mut world = World::new();
+        for (index, o) in map.obstacles.iter().enumerate() {
+            world
+                .add_obstacle(o)
+                .map_err(|message| WorldError::Obstacle { index, message })?;
+        }
+        let [x, y, theta] = map.start;
+        world.add_robot(robot.clone(), Pose::new(x, y, theta))?;
+        world.refresh();
+        Ok(world)
+    }
+
+    /// Adds a fixed obstacle.
+    ///
+    /// # Errors
+    /// A message when the shape is degenerate.
+    pub fn add_obstacle(&mut self, obstacle: &Obstacle) -> Result<(), String> {
+        let collider = obstacles::collider(obstacle)?;
+        self.obstacles.push(self.colliders.insert(collider));
+        Ok(())
+    }
+
+    /// Adds a robot at `pose`, wheels still, encoders at zero, and returns its index.
+    /// Call [`World::refresh`] before reading its sensors.
+    ///
+    /// # Errors
+    /// [`WorldError::Robot`] when the description is invalid.
+    pub fn add_robot(&mut self, description: RobotDescription, pose: Pose) -> Result<usize, WorldError> {
+        let index = self.robots.len();
+        description
+            .validate()
+            .map_err(|message| WorldError::Robot { index, message })?;
+        let hull: Vec<Vector> = description.body.iter().map(|p| Vector::new(p[0], p[1])).collect();
+        let shape = ColliderBuilder::convex_hull(&hull).ok_or_else(|| WorldError::Robot {
+            index,
+            message: "the body polygon has no area".into(),
+        })?;
+        let body = self.bodies.insert(
+            RigidBodyBuilder::kinematic_position_based().pose(to_rapier(pose)),
+        );
+        // A sensor collider: rapier reports exact overlaps (intersections)
+        // with everything, fixed obstacles and other robots alike.
+        let collider = self.colliders.insert_with_parent(
+            shape.sensor(true).active_collision_types(ActiveCollisionTypes::all()),
+            body,
+            &mut self.bodies,
+        );
+        let n = description.sensors.len();
+        let readings = description.sensors.iter().map(|s| s.response.reading(None)).collect();
+        self.robots.push(SimRobot {
+            description,
+            pose,
+            wheel_rates_rad_s: [0.0; 2],
+            revolutions: [0.0; 2],
+            ticks: [0; 2],
+            readings,
+            sensed_m: vec![None; n],
+            collided: false,
+            body,
+            collider,
+        });
+        Ok(index)
+    }
+
+    /// Runs collision detection and reads every sensor without moving
+    /// anything (after building or editing the world).
+    pub fn refresh(&mut self) {
+        self.detect_collisions();
+        self.update_sensors();
+    }
+
+    /// Advances the world by `dt_s` seconds. Returns whether any robot
+    /// collided in this step.
+    pub fn step(&mut self, dt_s: f64) -> bool {
+        for robot in self.robots.iter_mut().filter(|r| !r.collided) {
+            robot.drive(dt_s);
+            if let Some(body) = self.bodies.get_mut(robot.body) {
+                body.set_position(to_rapier(robot.pose), true);
+            }
+        }
+        let collided = self.detect_collisions();
+        self.update_sensors();
+        self.time_s += dt_s;
+        collided
+    }
+
+    /// Runs rapier's collision pipeline and marks every robot that now
+    /// overlaps a solid. Returns whether one did for the first time.
+    fn detect_collisions(&mut self) -> bool {
+        self.pipeline.step(
+            0.0,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &(),
+            &(),
+        );
+        let mut any = false;
+        for robot in self.robots.iter_mut().filter(|r| !r.collided) {
+            if self
+                .narrow_phase
+                .intersection_pairs_with(robot.collider)
+                .any(|(_, _, intersecting)| intersecting)
+            {
+                robot.collided = true;
+                any = true;
+            }
+        }
+        any
+    }
+
+    /// Casts every sensor ray of every robot that has not collided.
+    fn update_sensors(&mut self) {
+        for robot in self.robots.iter_mut().filter(|r| !r.collided) {
+            let query = self.broad_phase.as_query_pipeline(
+                self.narrow_phase.query_dispatcher(),
+                &self.bodies,
+                &self.colliders,
+                QueryFilter::default().exclude_collider(robot.collider),
+            );
+            for (i, sensor) in robot.description.sensors.iter().enumerate() {
+                let range = sensor.response.max_range_m();
+                let mount = robot.pose.compose(&Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad));
+                let tip = mount.transform_point(nalgebra::Vector2::new(range, 0.0));
+                // The ray spans the beam, so the time of impact is the
+                // fraction of the range, as the reference's segment test.
+                let ray = Ray::new(Vector::new(mount.x, mount.y), Vector::new(tip.x - mount.x, tip.y - mount.y));
+                let hit = query.cast_ray(&ray, 1.0, true).map(|(_, toi)| range * toi);
+                robot.sensed_m[i] = hit;
+                robot.readings[i] = sensor.response.reading(hit);
+            }
+        }
+    }
+
+    /// The robots, in the order they were added.
+    pub fn robots(&self) -> &[SimRobot] {
+        &self.robots
+    }
+
+    /// One robot, to drive through the HAL.
+    pub fn robot_mut(&mut self, index: usize) -> Option<&mut SimRobot> {
+        self.robots.get_mut(index)
+    }
+
+    /// Simulated time since the start (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// The number of fixed obstacles.
+    pub fn obstacle_count(&self) -> usize {
+        self.obstacles.len()
+    }
+}
+
+fn to_rapier(p: Pose) -> rapier2d_f64::prelude::Pose {
+    rapier2d_f64::prelude::Pose::new(Vector::new(p.x, p.y), p.theta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hal::WheelDrive;
+
+    fn wall_ahead(distance: f64) -> Map {
+        Map {
+            name: None,
+            start: [0.0; 3],
+            goal: [2.0, 0.0],
+            obstacles: vec![Obstacle::Rectangle {
+                center: [0.074 + distance + 0.05, 0.0],
+                size: [0.1, 1.0],
+                theta: 0.0,
+            }],
+        }
+    }
+
+    #[test]
+    fn the_front_sensors_see_a_wall_ahead_and_the_rear_ones_do_not() {
+        let world = World::from_map(&wall_ahead(0.05), &RobotDescription::khepera_iii()).unwrap();
+        let r = &world.robots()[0];
+        // Sensors 3 and 4 sit at x = 0.07 looking 13° off the nose: the wall is 0.004 m + 0.05 m ahead.
+        let d3 = r.sensed_distances_m()[3].unwrap();
+        assert!((d3 - 0.054 / 13f64.to_radians().cos()).abs() < 1e-9, "{d3}");
+        assert_eq!(r.readings()[3], r.readings()[4]);
+        assert!(r.readings()[3] > 18);
+        for i in [0, 7, 8] {
+            assert_eq!(r.readings()[i], 18, "sensor {i}");
+            assert_eq!(r.sensed_distances_m()[i], None);
+        }
+    }
+
+    #[test]
+    fn driving_into_a_wall_is_a_collision() {
+        let mut world = World::from_map(&wall_ahead(0.01), &RobotDescription::khepera_iii()).unwrap();
+        world.robot_mut(0).unwrap().set_wheel_drive_rates(10.0, 10.0).unwrap();
+        let mut steps = 0;
+        while !world.step(0.05) {
+            steps += 1;
+            assert!(steps < 10, "no collision");
+        }
+        assert!(world.robots()[0].collided());
+        // 10 rad/s · 0.021 m · 0.05 s = 0.0105 m per step: the 0.01 m gap closes in the first step.
+        assert_eq!(steps, 0);
+    }
+
+    #[test]
+    fn encoders_truncate_accumulated_revolutions() {
+        let mut world = World::from_map(&wall_ahead(5.0), &RobotDescription::khepera_iii()).unwrap();
+        world.robot_mut(0).unwrap().set_wheel_drive_rates(1.0, -1.0).unwrap();
+        world.step(0.05);
+        world.step(0.05);
+        // 2 · 0.05 rad = 0.1 rad = 0.0159 rev · 2765 = 44.006 ticks
+        assert_eq!(world.robots()[0].ticks(), [44, -44]);
+    }
+
+    #[test]
+    fn wheel_rates_are_only_clamped_from_above() {
+        let mut world = World::from_map(&wall_ahead(5.0), &RobotDescription::khepera_iii()).unwrap();
+        let r = world.robot_mut(0).unwrap();
+        r.set_wheel_drive_rates(20.0, -20.0).unwrap();
+        assert_eq!(r.wheel_rates_rad_s(), [15.0, -20.0]);
+    }
+}

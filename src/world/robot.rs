@@ -1,0 +1,108 @@
+//! A simulated robot's physical state, and its HAL implementation.
+
+use crate::geometry::Pose;
+use crate::hal::{ErrorType, ProximitySensors, RobotDescription, WheelDrive, WheelEncoders};
+use core::convert::Infallible;
+use rapier2d_f64::prelude::{ColliderHandle, RigidBodyHandle};
+
+/// One simulated robot: its true pose, wheels, encoders and sensor
+/// readings. It implements the HAL traits, so a supervisor drives it
+/// exactly as it would drive the real thing.
+#[derive(Debug, Clone)]
+pub struct SimRobot {
+    pub(crate) description: RobotDescription,
+    pub(crate) pose: Pose,
+    pub(crate) wheel_rates_rad_s: [f64; 2],
+    pub(crate) revolutions: [f64; 2],
+    pub(crate) ticks: [i64; 2],
+    pub(crate) readings: Vec<u32>,
+    pub(crate) sensed_m: Vec<Option<f64>>,
+    pub(crate) collided: bool,
+    pub(crate) body: RigidBodyHandle,
+    pub(crate) collider: ColliderHandle,
+}
+
+impl SimRobot {
+    /// The body and sensors this robot has.
+    pub fn description(&self) -> &RobotDescription {
+        &self.description
+    }
+
+    /// The true pose (world frame).
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    /// The wheel drive rates the robot holds `[left, right]` (rad/s), after its motor limit.
+    pub fn wheel_rates_rad_s(&self) -> [f64; 2] {
+        self.wheel_rates_rad_s
+    }
+
+    /// The encoder readings `[left, right]` (ticks).
+    pub fn ticks(&self) -> [i64; 2] {
+        self.ticks
+    }
+
+    /// The latest raw proximity readings.
+    pub fn readings(&self) -> &[u32] {
+        &self.readings
+    }
+
+    /// The true distance each sensor's ray hit something at, if it did (m).
+    pub fn sensed_distances_m(&self) -> &[Option<f64>] {
+        &self.sensed_m
+    }
+
+    /// Whether the robot has touched an obstacle or another robot.
+    pub fn collided(&self) -> bool {
+        self.collided
+    }
+
+    /// Moves the robot for `dt_s` seconds at its wheel rates and advances
+    /// its encoders: the reference's kinematics.
+    pub(crate) fn drive(&mut self, dt_s: f64) {
+        let r = self.description.wheel_radius_m;
+        let n = self.description.ticks_per_revolution as f64;
+        let mut travel = [0.0; 2];
+        for w in 0..2 {
+            let angle = dt_s * self.wheel_rates_rad_s[w];
+            travel[w] = r * angle;
+            self.revolutions[w] += angle / (2.0 * core::f64::consts::PI);
+            // Truncation toward zero, as the reference's `int()`; saturates
+            // rather than wraps on absurd values.
+            self.ticks[w] = (self.revolutions[w] * n) as i64;
+        }
+        self.pose = self.pose.drive(travel[0], travel[1], self.description.wheel_base_m);
+    }
+}
+
+impl ErrorType for SimRobot {
+    type Error = Infallible;
+}
+
+impl ProximitySensors for SimRobot {
+    /// Copies the readings of the last world step; extra slots are left alone.
+    fn read_proximity_sensors(&mut self, readings: &mut [u32]) -> Result<(), Infallible> {
+        let n = readings.len().min(self.readings.len());
+        readings[..n].copy_from_slice(&self.readings[..n]);
+        Ok(())
+    }
+}
+
+impl WheelEncoders for SimRobot {
+    fn read_wheel_encoders(&mut self) -> Result<[i64; 2], Infallible> {
+        Ok(self.ticks)
+    }
+}
+
+impl WheelDrive for SimRobot {
+    /// Holds the rates for the next world steps, each clamped from above
+    /// to the motor limit (negative rates pass, as on the reference). A
+    /// non-finite rate stops that wheel.
+    fn set_wheel_drive_rates(&mut self, left_rad_s: f64, right_rad_s: f64) -> Result<(), Infallible> {
+        let max = self.description.max_wheel_rate_rad_s;
+        let limit = |v: f64| if v.is_finite() { v.min(max) } else { 0.0 };
+        self.wheel_rates_rad_s = [limit(left_rad_s), limit(right_rad_s)];
+        Ok(())
+    }
+}
