@@ -35,7 +35,9 @@ impl ProximitySensors for ToyBot {
         const WALL_X: f64 = 0.6;
         const WALL_Y: (f64, f64) = (-0.2, 0.2);
         for (slot, sensor) in readings.iter_mut().zip(&self.spec.sensors) {
-            let mount = self.pose.compose(&Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad));
+            let mount = self
+                .pose
+                .compose(&Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad));
             // Distance along the beam to the wall, if the beam points at it and reaches it.
             let c = mount.theta.cos();
             let d = (WALL_X - mount.x) / c;
@@ -70,7 +72,9 @@ impl ToyBot {
         for (rev, a) in self.revolutions.iter_mut().zip(angles) {
             *rev += a / std::f64::consts::TAU;
         }
-        self.pose = self.pose.drive(r * angles[0], r * angles[1], self.spec.wheel_base_m);
+        self.pose = self
+            .pose
+            .drive(r * angles[0], r * angles[1], self.spec.wheel_base_m);
     }
 }
 
@@ -96,14 +100,23 @@ fn main() {
             }
         };
         if report.state != last {
-            println!("step {step}: {last} -> {} at ({:.3}, {:.3})", report.state, bot.pose.x, bot.pose.y);
+            println!(
+                "step {step}: {last} -> {} at ({:.3}, {:.3})",
+                report.state, bot.pose.x, bot.pose.y
+            );
             last = report.state;
         }
         if report.state == State::AtGoal {
             let est = supervisor.estimated_pose();
-            println!("reached the goal after {step} steps; odometry says ({:.3}, {:.3})", est.x, est.y);
+            println!(
+                "reached the goal after {step} steps; odometry says ({:.3}, {:.3})",
+                est.x, est.y
+            );
             return;
         }
     }
-    println!("gave up after 400 steps at ({:.3}, {:.3})", bot.pose.x, bot.pose.y);
+    println!(
+        "gave up after 400 steps at ({:.3}, {:.3})",
+        bot.pose.x, bot.pose.y
+    );
 }

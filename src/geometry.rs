@@ -100,6 +100,117 @@ pub fn is_convex(points: &[[f64; 2]]) -> bool {
     (left != right) && (turning.abs() - core::f64::consts::TAU).abs() < 1e-6
 }
 
+/// Whether two convex polygons (either winding) overlap, touching
+/// included: the separating-axis test on every edge normal of both.
+pub fn convex_polygons_overlap(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
+    let separated_by_edges_of = |p: &[[f64; 2]], q: &[[f64; 2]]| {
+        (0..p.len()).any(|i| {
+            let e = Vector2::from(p[(i + 1) % p.len()]) - Vector2::from(p[i]);
+            let axis = Vector2::new(-e.y, e.x);
+            let range = |poly: &[[f64; 2]]| {
+                poly.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        let d = axis.dot(&Vector2::from(*v));
+                        (lo.min(d), hi.max(d))
+                    })
+            };
+            let ((plo, phi), (qlo, qhi)) = (range(p), range(q));
+            phi < qlo || qhi < plo
+        })
+    };
+    !(a.is_empty() || b.is_empty() || separated_by_edges_of(a, b) || separated_by_edges_of(b, a))
+}
+
+/// Twice the signed area of `points` (shoelace): positive when wound
+/// counter-clockwise, negative clockwise, zero for a degenerate polygon.
+pub fn signed_area2(points: &[[f64; 2]]) -> f64 {
+    let n = points.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (points[i], points[(i + 1) % n]);
+            a[0] * b[1] - a[1] * b[0]
+        })
+        .sum()
+}
+
+/// The axis-aligned bounding box `[min_x, min_y, max_x, max_y]` of `points`
+/// (`[inf, inf, -inf, -inf]` when empty).
+pub fn bounding_box(points: &[[f64; 2]]) -> [f64; 4] {
+    points.iter().fold(
+        [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
+        |[x0, y0, x1, y1], p| [x0.min(p[0]), y0.min(p[1]), x1.max(p[0]), y1.max(p[1])],
+    )
+}
+
+/// Whether `p` lies inside the convex polygon `poly` (either winding) or
+/// on its boundary. A polygon of fewer than three corners contains nothing.
+pub fn point_in_convex_polygon(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
+    let n = poly.len();
+    if n < 3 {
+        return false;
+    }
+    let (mut left, mut right) = (false, false);
+    for i in 0..n {
+        let a = Vector2::from(poly[i]);
+        let b = Vector2::from(poly[(i + 1) % n]);
+        let turn = cross(b - a, Vector2::from(p) - a);
+        if turn.is_nan() {
+            return false;
+        }
+        left |= turn > 0.0;
+        right |= turn < 0.0;
+        if left && right {
+            return false;
+        }
+    }
+    true
+}
+
+/// The distance (m) from `p` to the segment from `a` to `b`.
+pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (p, a, b) = (Vector2::from(p), Vector2::from(a), Vector2::from(b));
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 { ((p - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * t)).norm()
+}
+
+/// Whether the convex polygon `poly` (either winding) and the disc of
+/// `radius` around `center` overlap, touching included: the centre is
+/// inside the polygon, or within `radius` of one of its edges.
+pub fn convex_polygon_overlaps_circle(poly: &[[f64; 2]], center: [f64; 2], radius: f64) -> bool {
+    let n = poly.len();
+    if n == 0 {
+        return false;
+    }
+    point_in_convex_polygon(center, poly)
+        || (0..n).any(|i| point_segment_distance(center, poly[i], poly[(i + 1) % n]) <= radius)
+}
+
+/// The same test as [`convex_polygons_overlap`] (touching included) in
+/// O(n·m) rather than O((n + m)²) for polygons of n and m corners: a convex
+/// polygon's extent along one of its own edge normals ends at that edge, so
+/// only the other polygon needs projecting. Both polygons must be convex
+/// (as [`is_convex`] checks) and may be wound either way; for a polygon of
+/// many corners near a small one (a robot's body), this is the one to use.
+pub fn convex_polygons_overlap_fast(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
+    // Whether some edge of `p` has all of `q` strictly outside it.
+    let separated_by_edges_of = |p: &[[f64; 2]], q: &[[f64; 2]]| {
+        let outward = if signed_area2(p) >= 0.0 { -1.0 } else { 1.0 };
+        (0..p.len()).any(|i| {
+            let o = Vector2::from(p[i]);
+            let e = Vector2::from(p[(i + 1) % p.len()]) - o;
+            if e.x == 0.0 && e.y == 0.0 {
+                return false;
+            }
+            // `normal` points out of `p`; `q` is separated if every corner is beyond the edge.
+            let normal = Vector2::new(-e.y, e.x) * outward;
+            q.iter().all(|v| normal.dot(&(Vector2::from(*v) - o)) > 0.0)
+        })
+    };
+    !(a.is_empty() || b.is_empty() || separated_by_edges_of(a, b) || separated_by_edges_of(b, a))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -107,14 +218,97 @@ mod tests {
     #[test]
     fn inverse_undoes_the_pose() {
         let p = Pose::new(1.0, -2.0, 0.7);
-        let q = p.inverse().transform_point(p.transform_point(Vector2::new(0.3, 0.4)));
+        let q = p
+            .inverse()
+            .transform_point(p.transform_point(Vector2::new(0.3, 0.4)));
         assert!((q - Vector2::new(0.3, 0.4)).norm() < 1e-12);
     }
 
     #[test]
     fn angles_fold_into_minus_pi_pi() {
-        assert!((normalize_angle(3.0 * core::f64::consts::PI) - core::f64::consts::PI).abs() < 1e-12);
+        assert!(
+            (normalize_angle(3.0 * core::f64::consts::PI) - core::f64::consts::PI).abs() < 1e-12
+        );
         assert!((normalize_angle(-0.5) + 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn overlap_of_convex_polygons() {
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let shifted = |dx: f64, dy: f64| square.map(|p| [p[0] + dx, p[1] + dy]);
+        assert!(convex_polygons_overlap(&square, &shifted(0.5, 0.5)));
+        assert!(
+            convex_polygons_overlap(&square, &shifted(1.0, 0.0)),
+            "touching counts"
+        );
+        assert!(!convex_polygons_overlap(&square, &shifted(1.01, 0.0)));
+        // Diagonal neighbours whose bounding boxes overlap but which do not touch.
+        let diamond = [[1.6, 0.5], [2.1, 1.0], [1.6, 1.5], [1.1, 1.0]];
+        assert!(!convex_polygons_overlap(&square, &diamond));
+    }
+
+    #[test]
+    fn points_in_convex_polygons() {
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let mut cw = square;
+        cw.reverse();
+        for poly in [&square[..], &cw[..]] {
+            assert!(point_in_convex_polygon([0.5, 0.5], poly));
+            assert!(point_in_convex_polygon([1.0, 0.5], poly), "the boundary counts");
+            assert!(point_in_convex_polygon([0.0, 0.0], poly), "a corner counts");
+            assert!(!point_in_convex_polygon([1.01, 0.5], poly));
+            assert!(!point_in_convex_polygon([f64::NAN, 0.5], poly));
+        }
+        assert!(!point_in_convex_polygon([0.0, 0.0], &square[..2]));
+        assert!(signed_area2(&square) > 0.0 && signed_area2(&cw) < 0.0);
+        assert_eq!(bounding_box(&[[1.0, -2.0], [-3.0, 4.0]]), [-3.0, -2.0, 1.0, 4.0]);
+    }
+
+    #[test]
+    fn polygons_and_circles() {
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        assert!(convex_polygon_overlaps_circle(&square, [0.5, 0.5], 0.01), "centre inside");
+        assert!(convex_polygon_overlaps_circle(&square, [0.5, 0.5], 10.0), "square inside the disc");
+        assert!(convex_polygon_overlaps_circle(&square, [1.5, 0.5], 0.5), "touching an edge");
+        assert!(!convex_polygon_overlaps_circle(&square, [1.5, 0.5], 0.49));
+        // Near a corner: the bounding boxes overlap, the shapes do not.
+        assert!(!convex_polygon_overlaps_circle(&square, [1.3, 1.3], 0.4));
+        assert!(convex_polygon_overlaps_circle(&square, [1.3, 1.3], 0.43));
+        assert!((point_segment_distance([0.0, 1.0], [0.0, 0.0], [0.0, 0.0]) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_fast_overlap_test_agrees_with_the_plain_one() {
+        // Regular polygons of 3..12 corners, both windings, at a lattice of offsets.
+        let regular = |n: usize, r: f64, x: f64, y: f64, ccw: bool| -> Vec<[f64; 2]> {
+            let mut v: Vec<[f64; 2]> = (0..n)
+                .map(|k| {
+                    let a = 0.3 + k as f64 * core::f64::consts::TAU / n as f64;
+                    [x + r * a.cos(), y + r * a.sin()]
+                })
+                .collect();
+            if !ccw {
+                v.reverse();
+            }
+            v
+        };
+        let mut overlapping = 0;
+        for n in 3..12 {
+            for m in [3, 4, 12] {
+                for i in -12..=12 {
+                    for j in -12..=12 {
+                        let a = regular(n, 1.0, 0.0, 0.0, n % 2 == 0);
+                        let b = regular(m, 0.7, i as f64 * 0.17, j as f64 * 0.13, m % 2 == 1);
+                        let plain = convex_polygons_overlap(&a, &b);
+                        assert_eq!(convex_polygons_overlap_fast(&a, &b), plain, "{n} {m} {i} {j}");
+                        overlapping += plain as usize;
+                    }
+                }
+            }
+        }
+        assert!(overlapping > 1000 && overlapping < 27 * 625, "{overlapping}");
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        assert!(convex_polygons_overlap_fast(&square, &square.map(|p| [p[0] + 1.0, p[1]])), "touching counts");
     }
 
     #[test]

@@ -24,6 +24,8 @@ pub mod hal;
 pub mod supervisor;
 
 #[cfg(feature = "sim")]
+pub mod batch;
+#[cfg(feature = "sim")]
 pub mod map;
 #[cfg(feature = "sim")]
 pub mod plot;

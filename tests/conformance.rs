@@ -14,7 +14,12 @@ const MAPS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/maps");
 
 fn run(name: &str) -> (sobot::sim::RunResult, Vec<Sample>) {
     let map = Map::load(format!("{MAPS}/{name}.toml")).expect("conformance map loads");
-    let sim = Simulation::new(&map, &RobotDescription::khepera_iii(), RunOptions::default()).expect("world builds");
+    let sim = Simulation::new(
+        &map,
+        &RobotDescription::khepera_iii(),
+        RunOptions::default(),
+    )
+    .expect("world builds");
     let result = sim.run(true);
     let samples = result.samples.clone();
     (result, samples)
@@ -30,8 +35,16 @@ fn every_conformance_map_ends_with_the_reference_outcome_in_the_reference_step_c
         let (result, _) = run(name);
         assert_eq!(result.outcome.name(), outcome, "{name}: outcome");
         assert_eq!(result.steps.to_string(), steps, "{name}: steps");
-        assert_eq!(format!("{:.2}", result.sim_time_s), time, "{name}: simulated time");
-        assert_eq!(format!("{:.6}", result.path_length_m), length, "{name}: path length");
+        assert_eq!(
+            format!("{:.2}", result.sim_time_s),
+            time,
+            "{name}: simulated time"
+        );
+        assert_eq!(
+            format!("{:.6}", result.path_length_m),
+            length,
+            "{name}: path length"
+        );
         checked += 1;
     }
     assert_eq!(checked, 6);
@@ -44,10 +57,14 @@ struct TraceRow {
 
 impl TraceRow {
     fn f(&self, k: &str) -> f64 {
-        self.cols[k].parse().unwrap_or_else(|_| panic!("{k} is a number"))
+        self.cols[k]
+            .parse()
+            .unwrap_or_else(|_| panic!("{k} is a number"))
     }
     fn i(&self, k: &str) -> i64 {
-        self.cols[k].parse().unwrap_or_else(|_| panic!("{k} is an integer"))
+        self.cols[k]
+            .parse()
+            .unwrap_or_else(|_| panic!("{k} is an integer"))
     }
 }
 
@@ -57,7 +74,11 @@ fn trace(name: &str) -> Vec<TraceRow> {
     let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
     lines
         .map(|l| TraceRow {
-            cols: header.iter().cloned().zip(l.split(',').map(String::from)).collect(),
+            cols: header
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(String::from))
+                .collect(),
         })
         .collect()
 }
@@ -91,7 +112,11 @@ fn matching_prefix(name: &str, tol: f64) -> (usize, usize, f64) {
         }
         worst = worst.max(err);
     }
-    assert_eq!(reference.len(), ours.len(), "{name}: our run has a different length");
+    assert_eq!(
+        reference.len(),
+        ours.len(),
+        "{name}: our run has a different length"
+    );
     (reference.len(), reference.len(), worst)
 }
 
@@ -107,6 +132,9 @@ fn seed_0000_matches_the_reference_trace_row_for_row() {
     // The reference's README allows a single-ulp flip of an integer
     // reading over very long runs; this one matches to the last row.
     let (matched, total, worst) = matching_prefix("seed_0000", 1e-6);
-    assert_eq!(matched, total, "seed_0000 diverges at row {matched} of {total}");
+    assert_eq!(
+        matched, total,
+        "seed_0000 diverges at row {matched} of {total}"
+    );
     assert!(worst < 1e-9, "seed_0000 pose error {worst}");
 }

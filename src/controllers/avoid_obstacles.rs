@@ -57,7 +57,8 @@ mod tests {
         let mut perception = Perception::default();
         for (i, s) in robot.sensors.iter().enumerate() {
             let d = if i == 2 || i == 3 { 0.05 } else { 0.2 };
-            let p = Vector2::new(s.x_m, s.y_m) + Vector2::new(s.heading_rad.cos(), s.heading_rad.sin()) * d;
+            let p = Vector2::new(s.x_m, s.y_m)
+                + Vector2::new(s.heading_rad.cos(), s.heading_rad.sin()) * d;
             perception.obstacle_points.push(p);
         }
         let h = ao.heading(&perception);

@@ -32,7 +32,12 @@ impl Blended {
     }
 
     /// The blended heading (robot frame).
-    pub fn heading(&self, estimated: &Pose, goal: Vector2<f64>, perception: &Perception) -> Vector2<f64> {
+    pub fn heading(
+        &self,
+        estimated: &Pose,
+        goal: Vector2<f64>,
+        perception: &Perception,
+    ) -> Vector2<f64> {
         let gtg = unit(GoToGoal::heading(estimated, goal));
         let ao = unit(weighted_sum(&perception.obstacle_points, &self.gains));
         gtg * self.alpha + ao * (1.0 - self.alpha)
@@ -57,7 +62,10 @@ mod tests {
             obstacle_points: robot
                 .sensors
                 .iter()
-                .map(|s| Vector2::new(s.x_m, s.y_m) + Vector2::new(s.heading_rad.cos(), s.heading_rad.sin()) * 0.2)
+                .map(|s| {
+                    Vector2::new(s.x_m, s.y_m)
+                        + Vector2::new(s.heading_rad.cos(), s.heading_rad.sin()) * 0.2
+                })
                 .collect(),
             ..Perception::default()
         };

@@ -53,7 +53,12 @@ impl FollowWall {
     /// side the wall is on). With no detection in the working set the
     /// estimate is a made-up wall just behind the robot that turns it
     /// towards that side, as the reference does (it helps at corners).
-    pub fn estimate(&self, side: Side, working_set: &[usize], perception: &Perception) -> WallEstimate {
+    pub fn estimate(
+        &self,
+        side: Side,
+        working_set: &[usize],
+        perception: &Perception,
+    ) -> WallEstimate {
         let detected = working_set
             .iter()
             .any(|&i| perception.detections.get(i).copied().unwrap_or(false));
@@ -96,7 +101,10 @@ impl FollowWall {
 /// The two smallest distances among `working_set`, as
 /// `(position in working set, sensor index)`, ties going to the earlier
 /// position; `None` with fewer than two sensors.
-fn nearest_two(working_set: &[usize], distances: &[f64]) -> Option<((usize, usize), (usize, usize))> {
+fn nearest_two(
+    working_set: &[usize],
+    distances: &[f64],
+) -> Option<((usize, usize), (usize, usize))> {
     let mut best: Option<(usize, usize)> = None;
     let mut second: Option<(usize, usize)> = None;
     let d = |e: (usize, usize)| distances.get(e.1).copied().unwrap_or(f64::INFINITY);
@@ -144,14 +152,27 @@ mod tests {
     #[test]
     fn too_close_steers_away_from_the_wall() {
         let fw = FollowWall::default();
-        let w = fw.estimate(Side::Left, &[0, 1, 2, 3], &perception(&[0.05, 0.05, 0.05, 0.05]));
+        let w = fw.estimate(
+            Side::Left,
+            &[0, 1, 2, 3],
+            &perception(&[0.05, 0.05, 0.05, 0.05]),
+        );
         assert!(w.heading.y > 0.0);
     }
 
     #[test]
     fn ties_go_to_the_earlier_sensor_and_front_is_p2() {
-        assert_eq!(nearest_two(&[7, 6, 5, 4], &[0.0, 0.0, 0.0, 0.0, 0.1, 0.1, 0.1, 0.1, 0.0]), Some(((0, 7), (1, 6))));
-        assert_eq!(nearest_two(&[0, 1, 2, 3], &[0.2, 0.15, 0.1, 0.1]), Some(((2, 2), (3, 3))));
+        assert_eq!(
+            nearest_two(
+                &[7, 6, 5, 4],
+                &[0.0, 0.0, 0.0, 0.0, 0.1, 0.1, 0.1, 0.1, 0.0]
+            ),
+            Some(((0, 7), (1, 6)))
+        );
+        assert_eq!(
+            nearest_two(&[0, 1, 2, 3], &[0.2, 0.15, 0.1, 0.1]),
+            Some(((2, 2), (3, 3)))
+        );
     }
 
     #[test]

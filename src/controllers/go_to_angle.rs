@@ -16,7 +16,10 @@ pub struct GoToAngle {
 impl GoToAngle {
     /// Face `target_rad` with the reference's gain.
     pub fn new(target_rad: f64) -> Self {
-        GoToAngle { target_rad, kp: 5.0 }
+        GoToAngle {
+            target_rad,
+            kp: 5.0,
+        }
     }
 
     /// The command from the estimated pose.

@@ -38,7 +38,10 @@ mod tests {
 
     #[test]
     fn goal_ahead_means_straight_on_at_full_speed() {
-        let h = GoToGoal::heading(&Pose::new(1.0, 1.0, core::f64::consts::FRAC_PI_2), Vector2::new(1.0, 3.0));
+        let h = GoToGoal::heading(
+            &Pose::new(1.0, 1.0, core::f64::consts::FRAC_PI_2),
+            Vector2::new(1.0, 3.0),
+        );
         assert!((h - Vector2::new(2.0, 0.0)).norm() < 1e-12);
         let c = GoToGoal::default().execute(h, 0.05, 0.3);
         assert!(c.omega_rad_s.abs() < 1e-12);

@@ -77,8 +77,11 @@ pub trait WheelDrive: ErrorType {
     ///
     /// # Errors
     /// Whatever the hardware reports.
-    fn set_wheel_drive_rates(&mut self, left_rad_s: f64, right_rad_s: f64)
-        -> Result<(), Self::Error>;
+    fn set_wheel_drive_rates(
+        &mut self,
+        left_rad_s: f64,
+        right_rad_s: f64,
+    ) -> Result<(), Self::Error>;
 }
 
 /// A robot the supervisor can drive: proximity sensors, wheel encoders and

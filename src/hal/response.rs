@@ -44,8 +44,9 @@ impl IrResponse {
             None => self.min_reading,
             Some(d) if d <= self.min_range_m => self.max_reading,
             Some(d) => {
-                let raw = (self.max_reading as f64 * (-self.decay_per_m * (d - self.min_range_m)).exp())
-                    .ceil();
+                let raw = (self.max_reading as f64
+                    * (-self.decay_per_m * (d - self.min_range_m)).exp())
+                .ceil();
                 // `raw` lies in (0, max_reading], so the conversion is exact.
                 (raw as u32).max(self.min_reading)
             }
@@ -135,7 +136,9 @@ impl SensorResponse {
             }
         };
         if !(min.is_finite() && max.is_finite() && 0.0 <= min && min < max) {
-            return Err(format!("range must satisfy 0 <= min < max, not {min}..{max}"));
+            return Err(format!(
+                "range must satisfy 0 <= min < max, not {min}..{max}"
+            ));
         }
         Ok(())
     }

@@ -25,10 +25,45 @@
 //! Unknown fields are errors, so a misspelt `raduis` does not silently
 //! fall back to a default. Loading and saving round-trips exactly: every
 //! float is written in its shortest form that parses back to the same bits.
+//!
+//! [`Map::parse`] and [`Map::load`] check everything a run relies on and
+//! name the file, and the line and column or the obstacle (with the line of
+//! its `[[obstacles]]` header), in every message: TOML syntax, unknown,
+//! missing and misplaced fields, wrong types, non-finite numbers, sizes
+//! that are not positive, coordinates beyond [`MAX_COORDINATE_M`], polygons
+//! that are not convex, a start pose at which the robot's body overlaps an
+//! obstacle, and files over [`MAX_MAP_BYTES`] or with more than
+//! [`MAX_OBSTACLES`] obstacles. A goal inside an obstacle is allowed but
+//! reported by [`Map::warnings`].
 
-use crate::geometry::is_convex;
+mod random;
+
+pub use random::{random_map, RandomMapSpec};
+
+use crate::geometry::{
+    bounding_box, convex_polygon_overlaps_circle, convex_polygons_overlap_fast, is_convex, point_in_convex_polygon,
+    Pose,
+};
+use crate::hal::RobotDescription;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// The largest map file [`Map::load`] reads, and the longest text
+/// [`Map::parse`] accepts (bytes): 16 MiB, room for about 200,000
+/// obstacles written out in full. Parsing takes about 40 times the text's
+/// size in memory, so the limit keeps a run under about a gigabyte.
+pub const MAX_MAP_BYTES: usize = 16 * 1024 * 1024;
+
+/// The most obstacles a map may have.
+pub const MAX_OBSTACLES: usize = 100_000;
+
+/// The largest coordinate, size or radius a map may use (m): positions lie
+/// within this distance of the origin on each axis. Beyond it the
+/// simulator's sums and squares of distances would lose precision and,
+/// near `f64::MAX`, overflow; within it every one is exact to far below a
+/// micrometre.
+pub const MAX_COORDINATE_M: f64 = 1e6;
 
 /// A map: start pose, goal and obstacles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,12 +116,21 @@ impl Obstacle {
     /// approximated by `circle_segments` corners.
     pub fn outline(&self, circle_segments: usize) -> Vec<[f64; 2]> {
         match self {
-            Obstacle::Rectangle { center, size, theta } => {
+            Obstacle::Rectangle {
+                center,
+                size,
+                theta,
+            } => {
                 let (hw, hh) = (size[0] / 2.0, size[1] / 2.0);
                 let (s, c) = theta.sin_cos();
                 [[hw, hh], [-hw, hh], [-hw, -hh], [hw, -hh]]
                     .iter()
-                    .map(|p| [center[0] + c * p[0] - s * p[1], center[1] + s * p[0] + c * p[1]])
+                    .map(|p| {
+                        [
+                            center[0] + c * p[0] - s * p[1],
+                            center[1] + s * p[0] + c * p[1],
+                        ]
+                    })
                     .collect()
             }
             Obstacle::Circle { center, radius } => (0..circle_segments.max(3))
@@ -99,24 +143,76 @@ impl Obstacle {
         }
     }
 
+    /// Whether the point `p` (world frame) lies inside the obstacle or on its boundary.
+    pub fn contains_point(&self, p: [f64; 2]) -> bool {
+        match self {
+            Obstacle::Rectangle { center, size, theta } => {
+                let (s, c) = theta.sin_cos();
+                let (dx, dy) = (p[0] - center[0], p[1] - center[1]);
+                let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+                u.abs() <= size[0] / 2.0 && v.abs() <= size[1] / 2.0
+            }
+            Obstacle::Circle { center, radius } => (p[0] - center[0]).hypot(p[1] - center[1]) <= *radius,
+            Obstacle::Polygon { points } => point_in_convex_polygon(p, points),
+        }
+    }
+
+    /// Whether the obstacle overlaps (or touches) the convex polygon `body`,
+    /// world frame. The obstacle must be valid ([`Map::validate`]).
+    fn overlaps_convex(&self, body: &[[f64; 2]]) -> bool {
+        let [bx0, by0, bx1, by1] = bounding_box(body);
+        let [x0, y0, x1, y1] = match self {
+            Obstacle::Circle { center, radius } => {
+                [center[0] - radius, center[1] - radius, center[0] + radius, center[1] + radius]
+            }
+            _ => bounding_box(&self.outline(0)),
+        };
+        if x1 < bx0 || bx1 < x0 || y1 < by0 || by1 < y0 {
+            return false;
+        }
+        match self {
+            Obstacle::Circle { center, radius } => convex_polygon_overlaps_circle(body, *center, *radius),
+            _ => convex_polygons_overlap_fast(&self.outline(0), body),
+        }
+    }
+
     /// What is wrong with the obstacle's numbers, if anything.
     fn problem(&self) -> Option<String> {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let within = |v: &[f64]| v.iter().all(|x| x.abs() <= MAX_COORDINATE_M);
         match self {
             Obstacle::Rectangle { center, size, theta } => {
                 if !finite(center) || !finite(size) || !theta.is_finite() {
-                    Some("a rectangle's center, size and theta must be finite numbers".into())
+                    Some(format!(
+                        "a rectangle's center, size and theta must be finite numbers, not center = {}, size = {}, theta = {theta}",
+                        show(center),
+                        show(size)
+                    ))
                 } else if size[0] <= 0.0 || size[1] <= 0.0 {
-                    Some(format!("a rectangle's size must be positive, not [{}, {}]", size[0], size[1]))
+                    Some(format!("a rectangle's size must be positive, not {}", show(size)))
+                } else if !within(center) || !within(size) {
+                    Some(format!(
+                        "a rectangle's center and size must lie within ±{MAX_COORDINATE_M:e} m, not center = {}, size = {}",
+                        show(center),
+                        show(size)
+                    ))
                 } else {
                     None
                 }
             }
             Obstacle::Circle { center, radius } => {
                 if !finite(center) || !radius.is_finite() {
-                    Some("a circle's center and radius must be finite numbers".into())
+                    Some(format!(
+                        "a circle's center and radius must be finite numbers, not center = {}, radius = {radius}",
+                        show(center)
+                    ))
                 } else if *radius <= 0.0 {
                     Some(format!("a circle's radius must be positive, not {radius}"))
+                } else if !within(center) || *radius > MAX_COORDINATE_M {
+                    Some(format!(
+                        "a circle's center and radius must lie within ±{MAX_COORDINATE_M:e} m, not center = {}, radius = {radius}",
+                        show(center)
+                    ))
                 } else {
                     None
                 }
@@ -124,8 +220,13 @@ impl Obstacle {
             Obstacle::Polygon { points } => {
                 if points.len() < 3 {
                     Some(format!("a polygon needs at least 3 points, not {}", points.len()))
-                } else if !points.iter().all(|p| finite(p)) {
-                    Some("a polygon's points must be finite numbers".into())
+                } else if let Some(k) = points.iter().position(|p| !finite(p)) {
+                    Some(format!("a polygon's points must be finite numbers, not point {k} = {}", show(&points[k])))
+                } else if let Some(k) = points.iter().position(|p| !within(p)) {
+                    Some(format!(
+                        "a polygon's points must lie within ±{MAX_COORDINATE_M:e} m, not point {k} = {}",
+                        show(&points[k])
+                    ))
                 } else if !is_convex(points) {
                     Some("the polygon is not convex (or has repeated or collinear-only points); split it into convex polygons".into())
                 } else {
@@ -134,6 +235,12 @@ impl Obstacle {
             }
         }
     }
+}
+
+/// `[a, b, ...]` as the file would write it.
+fn show(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+    format!("[{}]", parts.join(", "))
 }
 
 /// Why a map could not be loaded or saved.
@@ -147,7 +254,8 @@ pub enum MapError {
         /// What the OS said.
         source: std::io::Error,
     },
-    /// The text is not a valid map (TOML syntax, unknown or missing fields, wrong types).
+    /// The text is not a valid map (TOML syntax, unknown, missing or
+    /// misplaced fields, wrong types, text that is not UTF-8).
     #[error("{path}:{line}:{column}: {message}")]
     Syntax {
         /// The file (or `<text>` for a string).
@@ -160,28 +268,191 @@ pub enum MapError {
         message: String,
     },
     /// The map parses but its numbers make no sense.
-    #[error("{path}: {what}: {message}")]
+    #[error("{}{}: {what}: {message}", .path.display(), .line.map(|l| format!(":{l}")).unwrap_or_default())]
     Invalid {
         /// The file (or `<text>` for a string).
         path: PathBuf,
+        /// The 1-based line of the part in the file (an obstacle's
+        /// `[[obstacles]]` header), when the map was parsed from text.
+        line: Option<usize>,
         /// Which part: `goal`, `start`, `obstacle 3` (0-based, in file order)...
         what: String,
         /// What is wrong.
         message: String,
     },
+    /// The file or the map is larger than sobot accepts.
+    #[error("{path}: {message}")]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// What is too large, and the limit.
+        message: String,
+    },
+}
+
+/// A map as written, every part with its place in the text, before the
+/// obstacles' shapes are sorted out: a plain struct (not serde's
+/// internally tagged enum, which buffers its input and loses positions),
+/// so that every type error points at its value.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMap {
+    name: Option<String>,
+    start: Option<Spanned<[f64; 3]>>,
+    goal: Option<Spanned<[f64; 2]>>,
+    obstacles: Option<Vec<Spanned<RawObstacle>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObstacle {
+    shape: Option<Spanned<String>>,
+    center: Option<Spanned<[f64; 2]>>,
+    size: Option<Spanned<[f64; 2]>>,
+    theta: Option<Spanned<f64>>,
+    radius: Option<Spanned<f64>>,
+    points: Option<Spanned<Vec<[f64; 2]>>>,
+}
+
+/// Byte offsets of the parts of a parsed map, for messages.
+#[derive(Default)]
+struct Places<'a> {
+    text: &'a str,
+    start: Option<usize>,
+    goal: Option<usize>,
+    obstacles: Vec<usize>,
+}
+
+impl Places<'_> {
+    fn line(&self, at: Option<usize>) -> Option<usize> {
+        at.map(|at| line_column(self.text, at).0)
+    }
+}
+
+const SHAPES: &str = "`rectangle`, `circle` or `polygon`";
+
+impl RawObstacle {
+    /// The obstacle, or the byte offset and text of what is wrong with it.
+    fn into_obstacle(self, index: usize, header: usize) -> Result<Obstacle, (usize, String)> {
+        let Some(shape) = self.shape else {
+            return Err((header, format!("obstacle {index}: missing field `shape` ({SHAPES})")));
+        };
+        let (takes, fields): (&str, [(&str, bool, bool); 5]) = match shape.get_ref().as_str() {
+            "rectangle" => ("`center`, `size` and optionally `theta`", [
+                ("center", self.center.is_some(), true),
+                ("size", self.size.is_some(), true),
+                ("theta", self.theta.is_some(), false),
+                ("radius", self.radius.is_some(), false),
+                ("points", self.points.is_some(), false),
+            ]),
+            "circle" => ("`center` and `radius`", [
+                ("center", self.center.is_some(), true),
+                ("radius", self.radius.is_some(), true),
+                ("size", self.size.is_some(), false),
+                ("theta", self.theta.is_some(), false),
+                ("points", self.points.is_some(), false),
+            ]),
+            "polygon" => ("`points`", [
+                ("points", self.points.is_some(), true),
+                ("center", self.center.is_some(), false),
+                ("size", self.size.is_some(), false),
+                ("theta", self.theta.is_some(), false),
+                ("radius", self.radius.is_some(), false),
+            ]),
+            other => {
+                let hint = suggest(other, &["rectangle", "circle", "polygon"]);
+                return Err((
+                    shape.span().start,
+                    format!("obstacle {index}: unknown shape `{}`, expected {SHAPES}{hint}", clip(other, 40)),
+                ));
+            }
+        };
+        let kind = shape.get_ref();
+        let article = if kind == "rectangle" { "a rectangle" } else if kind == "circle" { "a circle" } else { "a polygon" };
+        let span_of = |name: &str| match name {
+            "center" => self.center.as_ref().map(|v| v.span().start),
+            "size" => self.size.as_ref().map(|v| v.span().start),
+            "theta" => self.theta.as_ref().map(|v| v.span().start),
+            "radius" => self.radius.as_ref().map(|v| v.span().start),
+            _ => self.points.as_ref().map(|v| v.span().start),
+        };
+        for (name, present, required) in fields {
+            if required && !present {
+                return Err((header, format!("obstacle {index}: {article} needs `{name}` (it takes {takes})")));
+            }
+            if present && !required && !(kind == "rectangle" && name == "theta") {
+                return Err((
+                    span_of(name).unwrap_or(header),
+                    format!("obstacle {index}: {article} has no `{name}` (it takes {takes})"),
+                ));
+            }
+        }
+        let value = |v: Option<Spanned<[f64; 2]>>| v.map(Spanned::into_inner).unwrap_or_default();
+        Ok(match kind.as_str() {
+            "rectangle" => Obstacle::Rectangle {
+                center: value(self.center),
+                size: value(self.size),
+                theta: self.theta.map(Spanned::into_inner).unwrap_or(0.0),
+            },
+            "circle" => Obstacle::Circle {
+                center: value(self.center),
+                radius: self.radius.map(Spanned::into_inner).unwrap_or_default(),
+            },
+            _ => Obstacle::Polygon {
+                points: self.points.map(Spanned::into_inner).unwrap_or_default(),
+            },
+        })
+    }
 }
 
 impl Map {
     /// Reads and validates a map file. A map without a `name` takes the file stem.
+    /// Files over [`MAX_MAP_BYTES`] are refused without being read.
     ///
     /// # Errors
     /// [`MapError`], naming the file and the line, column or obstacle.
     pub fn load(path: impl AsRef<Path>) -> Result<Map, MapError> {
+        use std::io::Read;
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| MapError::Io {
+        let io = |source| MapError::Io {
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        let too_large = |size: Option<u64>| MapError::TooLarge {
+            path: path.to_path_buf(),
+            message: format!(
+                "the file is {} bytes, more than the limit of {MAX_MAP_BYTES} bytes ({} MiB)",
+                size.map_or_else(|| format!("over {MAX_MAP_BYTES}"), |s| s.to_string()),
+                MAX_MAP_BYTES >> 20
+            ),
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        if let Ok(meta) = file.metadata() {
+            if meta.is_file() && meta.len() > MAX_MAP_BYTES as u64 {
+                return Err(too_large(Some(meta.len())));
+            }
+        }
+        // Read at most one byte past the limit, whatever the file claims its size is.
+        let mut bytes = Vec::new();
+        file.take(MAX_MAP_BYTES as u64 + 1).read_to_end(&mut bytes).map_err(io)?;
+        if bytes.len() > MAX_MAP_BYTES {
+            return Err(too_large(None));
+        }
+        let text = match String::from_utf8(bytes) {
+            Ok(text) => text,
+            Err(e) => {
+                let good = e.utf8_error().valid_up_to();
+                // The prefix up to `good` is valid UTF-8.
+                let prefix = String::from_utf8_lossy(&e.as_bytes()[..good]).into_owned();
+                let (line, column) = line_column(&prefix, good);
+                return Err(MapError::Syntax {
+                    path: path.to_path_buf(),
+                    line,
+                    column,
+                    message: "the file is not UTF-8 text (a TOML map must be)".into(),
+                });
+            }
+        };
         let mut map = Map::parse(&text, path)?;
         if map.name.is_none() {
             map.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
@@ -190,48 +461,174 @@ impl Map {
     }
 
     /// Parses and validates map text; `path` is only used in messages.
+    /// Text over [`MAX_MAP_BYTES`] or with more than [`MAX_OBSTACLES`]
+    /// obstacles is refused.
     ///
     /// # Errors
-    /// [`MapError::Syntax`] or [`MapError::Invalid`].
+    /// [`MapError::Syntax`], [`MapError::Invalid`] or [`MapError::TooLarge`].
     pub fn parse(text: &str, path: &Path) -> Result<Map, MapError> {
-        let map: Map = toml::from_str(text).map_err(|e| {
-            let (line, column) = e
-                .span()
-                .map(|s| line_column(text, s.start))
-                .unwrap_or((1, 1));
+        let syntax = |at: usize, message: String| {
+            let (line, column) = line_column(text, at);
             MapError::Syntax {
                 path: path.to_path_buf(),
                 line,
                 column,
-                message: e.message().trim().to_string(),
+                message,
             }
+        };
+        if text.len() > MAX_MAP_BYTES {
+            return Err(MapError::TooLarge {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the map is {} bytes, more than the limit of {MAX_MAP_BYTES} bytes ({} MiB)",
+                    text.len(),
+                    MAX_MAP_BYTES >> 20
+                ),
+            });
+        }
+        let raw: RawMap = toml::from_str(text).map_err(|e| {
+            syntax(e.span().map_or(0, |s| s.start), explain(e.message()))
         })?;
-        map.validate(path)?;
+        let Some(goal) = raw.goal else {
+            let message = if text.trim().is_empty() {
+                "the file is empty; a map needs at least `goal = [x, y]` (m)"
+            } else {
+                "missing field `goal`: a map needs `goal = [x, y]` (m)"
+            };
+            return Err(syntax(0, message.into()));
+        };
+        let raw_obstacles = raw.obstacles.unwrap_or_default();
+        if raw_obstacles.len() > MAX_OBSTACLES {
+            return Err(MapError::TooLarge {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the map has {} obstacles, more than the limit of {MAX_OBSTACLES}",
+                    raw_obstacles.len()
+                ),
+            });
+        }
+        let mut places = Places {
+            text,
+            start: raw.start.as_ref().map(|s| s.span().start),
+            goal: Some(goal.span().start),
+            obstacles: Vec::with_capacity(raw_obstacles.len()),
+        };
+        let mut obstacles = Vec::with_capacity(raw_obstacles.len());
+        for (index, o) in raw_obstacles.into_iter().enumerate() {
+            let header = o.span().start;
+            places.obstacles.push(header);
+            obstacles.push(o.into_inner().into_obstacle(index, header).map_err(|(at, m)| syntax(at, m))?);
+        }
+        let map = Map {
+            name: raw.name,
+            start: raw.start.map(Spanned::into_inner).unwrap_or_default(),
+            goal: goal.into_inner(),
+            obstacles,
+        };
+        map.check(path, &places)?;
         Ok(map)
     }
 
-    /// Checks the numbers: finite start and goal, positive sizes, convex polygons.
+    /// Checks the numbers: finite start and goal within
+    /// [`MAX_COORDINATE_M`], positive sizes, convex polygons, at most
+    /// [`MAX_OBSTACLES`] obstacles, and a start pose at which the Khepera
+    /// III's body touches no obstacle.
     ///
     /// # Errors
-    /// [`MapError::Invalid`] for the first problem found.
+    /// [`MapError::Invalid`] (or [`MapError::TooLarge`]) for the first problem found.
     pub fn validate(&self, path: &Path) -> Result<(), MapError> {
-        let invalid = |what: String, message: String| MapError::Invalid {
+        self.check(path, &Places::default())
+    }
+
+    fn check(&self, path: &Path, places: &Places<'_>) -> Result<(), MapError> {
+        let invalid = |what: String, at: Option<usize>, message: String| MapError::Invalid {
             path: path.to_path_buf(),
+            line: places.line(at),
             what,
             message,
         };
+        let obstacle_at = |i: usize| places.obstacles.get(i).copied();
         if !self.start.iter().all(|x| x.is_finite()) {
-            return Err(invalid("start".into(), "must be three finite numbers [x, y, theta]".into()));
+            return Err(invalid(
+                "start".into(),
+                places.start,
+                format!("must be three finite numbers [x, y, theta], not {}", show(&self.start)),
+            ));
+        }
+        if !self.start[..2].iter().all(|x| x.abs() <= MAX_COORDINATE_M) {
+            return Err(invalid(
+                "start".into(),
+                places.start,
+                format!("must lie within ±{MAX_COORDINATE_M:e} m, not {}", show(&self.start)),
+            ));
         }
         if !self.goal.iter().all(|x| x.is_finite()) {
-            return Err(invalid("goal".into(), "must be two finite numbers [x, y]".into()));
+            return Err(invalid(
+                "goal".into(),
+                places.goal,
+                format!("must be two finite numbers [x, y], not {}", show(&self.goal)),
+            ));
+        }
+        if !self.goal.iter().all(|x| x.abs() <= MAX_COORDINATE_M) {
+            return Err(invalid(
+                "goal".into(),
+                places.goal,
+                format!("must lie within ±{MAX_COORDINATE_M:e} m, not {}", show(&self.goal)),
+            ));
+        }
+        if self.obstacles.len() > MAX_OBSTACLES {
+            return Err(MapError::TooLarge {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the map has {} obstacles, more than the limit of {MAX_OBSTACLES}",
+                    self.obstacles.len()
+                ),
+            });
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             if let Some(message) = o.problem() {
-                return Err(invalid(format!("obstacle {i}"), message));
+                return Err(invalid(format!("obstacle {i}"), obstacle_at(i), message));
             }
         }
+        let robot = RobotDescription::khepera_iii();
+        let [x, y, theta] = self.start;
+        let pose = Pose::new(x, y, theta);
+        let body: Vec<[f64; 2]> = robot
+            .body
+            .iter()
+            .map(|p| pose.transform_point(nalgebra::Vector2::from(*p)).into())
+            .collect();
+        if let Some(i) = self.obstacles.iter().position(|o| o.overlaps_convex(&body)) {
+            return Err(invalid(
+                format!("obstacle {i}"),
+                obstacle_at(i),
+                format!(
+                    "overlaps the robot at its start pose {} (the {} reaches {:.3} m from its centre); move the obstacle or the start",
+                    show(&self.start),
+                    robot.name,
+                    robot.body_radius_m()
+                ),
+            ));
+        }
         Ok(())
+    }
+
+    /// What is legal but probably not meant: a goal inside (or on the edge
+    /// of) an obstacle, which the robot can never reach, so that the run
+    /// can only time out or collide. One message per obstacle, naming it
+    /// by its 0-based index. Empty for a sensible map.
+    pub fn warnings(&self) -> Vec<String> {
+        self.obstacles
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.contains_point(self.goal))
+            .map(|(i, _)| {
+                format!(
+                    "obstacle {i}: the goal {} is inside the obstacle; the robot can never reach it, so the run can only time out or collide",
+                    show(&self.goal)
+                )
+            })
+            .collect()
     }
 
     /// The map as TOML text that [`Map::parse`] reads back to an equal map.
@@ -267,6 +664,67 @@ fn line_column(text: &str, at: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// The TOML library's message, clipped, in the map's terms, with a
+/// suggestion for a misspelt field.
+fn explain(message: &str) -> String {
+    let message = message.trim().replace("expected f64", "expected a number");
+    let mut out = clip(&message, 300);
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        // "unknown field `raduis`, expected one of `shape`, `center`, ..."
+        let mut quoted = rest.split('`').step_by(2);
+        if let Some(field) = quoted.next() {
+            let candidates: Vec<&str> = rest.split('`').skip(2).step_by(2).collect();
+            out.push_str(&suggest(field, &candidates));
+        }
+    }
+    out
+}
+
+/// `" (did you mean `x`?)"` for the candidate within two edits of `word`, or nothing.
+fn suggest(word: &str, candidates: &[&str]) -> String {
+    if word.chars().count() > 40 {
+        return String::new();
+    }
+    candidates
+        .iter()
+        .map(|c| (edit_distance(&word.to_lowercase(), c), c))
+        .filter(|&(d, _)| d <= 2)
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, c)| format!(" (did you mean `{c}`?)"))
+        .unwrap_or_default()
+}
+
+/// Levenshtein distance, counting an exchange of neighbours as one edit.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for j in 0..=b.len() {
+        d[0][j] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut best = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                best = best.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = best;
+        }
+    }
+    d[a.len()][b.len()]
+}
+
+/// `text` cut to at most `max` characters, with an ellipsis when cut.
+fn clip(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        Some((at, _)) => format!("{}…", &text[..at]),
+        None => text.to_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -300,14 +758,24 @@ points = [[2.0, 0.5], [2.2, 0.5], [2.1, 0.7]]
     fn all_three_shapes_parse() {
         let m = parse(SAMPLE).unwrap();
         assert_eq!(m.obstacles.len(), 3);
-        assert_eq!(m.obstacles[1], Obstacle::Circle { center: [1.0, -0.4], radius: 0.1 });
+        assert_eq!(
+            m.obstacles[1],
+            Obstacle::Circle {
+                center: [1.0, -0.4],
+                radius: 0.1
+            }
+        );
     }
 
     #[test]
     fn saving_and_loading_round_trips_exactly() {
         let mut m = parse(SAMPLE).unwrap();
         m.goal = [0.1 + 0.2, -1.0 / 3.0];
-        m.obstacles.push(Obstacle::Rectangle { center: [1e-300, 123456789.123], size: [5e-324, 0.7], theta: -0.0 });
+        m.obstacles.push(Obstacle::Rectangle {
+            center: [1e-300, 123456789.123],
+            size: [5e-324, 0.7],
+            theta: -0.0,
+        });
         let text = m.to_toml();
         let back: Map = toml::from_str(&text).unwrap();
         assert_eq!(back, m);
@@ -340,11 +808,17 @@ points = [[2.0, 0.5], [2.2, 0.5], [2.1, 0.7]]
         let msg = parse("goal = [1.0, 2.0]\n[[obstacles]]\nshape = \"circle\"\ncenter = [0.0, 1.0]\nradius = 1.0\n[[obstacles]]\nshape = \"circle\"\ncenter = [0.0, 1.0]\nradius = -1.0\n")
             .unwrap_err()
             .to_string();
-        assert_eq!(msg, "m.toml: obstacle 1: a circle's radius must be positive, not -1");
+        assert_eq!(
+            msg,
+            "m.toml:6: obstacle 1: a circle's radius must be positive, not -1"
+        );
         let msg = parse("goal = [1.0, 2.0]\n[[obstacles]]\nshape = \"polygon\"\npoints = [[0.0, 0.0], [2.0, 1.0], [0.0, 2.0], [1.0, 1.0]]\n")
             .unwrap_err()
             .to_string();
-        assert!(msg.contains("obstacle 0: the polygon is not convex"), "{msg}");
+        assert!(
+            msg.contains("obstacle 0: the polygon is not convex"),
+            "{msg}"
+        );
         let msg = parse("goal = [nan, 2.0]\n").unwrap_err().to_string();
         assert!(msg.contains("goal"), "{msg}");
     }

@@ -5,7 +5,19 @@ use std::io::{self, Write};
 
 /// The columns before the per-sensor ones; then `d0..dN` and `ir0..irN`.
 pub const CSV_FIXED_COLUMNS: [&str; 13] = [
-    "step", "t", "x", "y", "theta", "est_x", "est_y", "est_theta", "state", "v", "omega", "wheel_l", "wheel_r",
+    "step",
+    "t",
+    "x",
+    "y",
+    "theta",
+    "est_x",
+    "est_y",
+    "est_theta",
+    "state",
+    "v",
+    "omega",
+    "wheel_l",
+    "wheel_r",
 ];
 
 /// Writes `samples` as CSV with a header row. Floats are written in their

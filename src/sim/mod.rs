@@ -112,6 +112,11 @@ pub struct RunResult {
     pub sim_time_s: f64,
     /// Length of the true path (m).
     pub path_length_m: f64,
+    /// The smallest true distance between the robot's body and any solid
+    /// during the run (m); infinite on an empty map.
+    pub min_clearance_m: f64,
+    /// True distance from the robot's final position to the goal (m).
+    pub final_distance_to_goal_m: f64,
     /// Every step, from the start (empty when not recorded).
     pub samples: Vec<Sample>,
 }
@@ -164,6 +169,8 @@ pub struct Simulation {
     map_name: String,
     step: u64,
     path_length_m: f64,
+    min_clearance_m: f64,
+    goal: [f64; 2],
     command: Command,
     outcome: Option<Outcome>,
 }
@@ -176,7 +183,10 @@ impl Simulation {
     /// positive and finite.
     pub fn new(map: &Map, robot: &RobotDescription, options: RunOptions) -> Result<Self, SimError> {
         if !(options.dt_s.is_finite() && options.dt_s > 0.0) {
-            return Err(SimError::Options(format!("dt must be a positive number of seconds, not {}", options.dt_s)));
+            return Err(SimError::Options(format!(
+                "dt must be a positive number of seconds, not {}",
+                options.dt_s
+            )));
         }
         if !(options.max_time_s.is_finite() && options.max_time_s >= 0.0) {
             return Err(SimError::Options(format!(
@@ -187,6 +197,9 @@ impl Simulation {
         let world = World::from_map(map, robot)?;
         let [x, y, theta] = map.start;
         let supervisor = Supervisor::new(robot, Pose::new(x, y, theta), map.goal);
+        let min_clearance_m = world
+            .clearance_below(0, f64::INFINITY)
+            .unwrap_or(f64::INFINITY);
         Ok(Simulation {
             world,
             supervisor,
@@ -194,6 +207,8 @@ impl Simulation {
             map_name: map.display_name().to_string(),
             step: 0,
             path_length_m: 0.0,
+            min_clearance_m,
+            goal: map.goal,
             command: Command::default(),
             outcome: None,
         })
@@ -211,6 +226,9 @@ impl Simulation {
         self.step += 1;
         let after = self.world.robots()[0].pose();
         self.path_length_m += (after.position() - before.position()).norm();
+        if let Some(c) = self.world.clearance_below(0, self.min_clearance_m) {
+            self.min_clearance_m = c;
+        }
         if collided {
             self.outcome = Some(Outcome::Collision);
         } else if let Some(robot) = self.world.robot_mut(0) {
@@ -273,7 +291,10 @@ impl Simulation {
                 break outcome;
             }
         };
+        let end = self.world.robots()[0].pose();
         RunResult {
+            final_distance_to_goal_m: (end.position() - nalgebra::Vector2::from(self.goal)).norm(),
+            min_clearance_m: self.min_clearance_m,
             map_name: self.map_name,
             outcome,
             steps: self.step,
@@ -308,6 +329,10 @@ fn step_time(step: u64, dt_s: f64) -> f64 {
 ///
 /// # Errors
 /// [`SimError`] when the simulation cannot start.
-pub fn run(map: &Map, robot: &RobotDescription, options: RunOptions) -> Result<RunResult, SimError> {
+pub fn run(
+    map: &Map,
+    robot: &RobotDescription,
+    options: RunOptions,
+) -> Result<RunResult, SimError> {
     Ok(Simulation::new(map, robot, options)?.run(true))
 }

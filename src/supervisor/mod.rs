@@ -13,7 +13,9 @@ mod state;
 pub use odometry::Odometry;
 pub use state::{next_state, Conditions, State};
 
-use crate::controllers::{AvoidObstacles, Command, FollowWall, GoToGoal, Perception, Side, WallEstimate};
+use crate::controllers::{
+    AvoidObstacles, Command, FollowWall, GoToGoal, Perception, Side, WallEstimate,
+};
 use crate::geometry::{cross, Pose};
 use crate::hal::{Robot, RobotDescription, SensorResponse};
 use core::fmt;
@@ -54,7 +56,10 @@ impl SupervisorConfig {
         let pick = |keep: &dyn Fn(f64) -> bool| -> Vec<(usize, f64)> {
             headings.iter().copied().filter(|&(_, h)| keep(h)).collect()
         };
-        let forward = pick(&|h| h.abs() < FRAC_PI_2).into_iter().map(|(i, _)| i).collect();
+        let forward = pick(&|h| h.abs() < FRAC_PI_2)
+            .into_iter()
+            .map(|(i, _)| i)
+            .collect();
         let side_limit = PI - 1e-9;
         let mut right = pick(&|h| h < 0.0 && h > -side_limit);
         right.sort_by(|a, b| a.1.total_cmp(&b.1));
@@ -155,7 +160,12 @@ impl Supervisor {
     }
 
     /// As [`Supervisor::new`], with other thresholds or sensor roles.
-    pub fn with_config(robot: &RobotDescription, start: Pose, goal: [f64; 2], config: SupervisorConfig) -> Self {
+    pub fn with_config(
+        robot: &RobotDescription,
+        start: Pose,
+        goal: [f64; 2],
+        config: SupervisorConfig,
+    ) -> Self {
         let n = robot.sensors.len();
         let idle_wall = WallEstimate {
             heading: Vector2::zeros(),
@@ -177,7 +187,12 @@ impl Supervisor {
             wheel_radius_m: robot.wheel_radius_m,
             wheel_base_m: robot.wheel_base_m,
             goal: Vector2::from(goal),
-            odometry: Odometry::new(start, robot.wheel_radius_m, robot.wheel_base_m, robot.ticks_per_revolution),
+            odometry: Odometry::new(
+                start,
+                robot.wheel_radius_m,
+                robot.wheel_base_m,
+                robot.ticks_per_revolution,
+            ),
             state: State::GoToGoal,
             best_distance_m: f64::INFINITY,
             time_s: 0.0,
@@ -208,7 +223,11 @@ impl Supervisor {
     ///
     /// # Errors
     /// [`SupervisorError`], as above.
-    pub fn control_loop<R: Robot>(&mut self, robot: &mut R, dt_s: f64) -> Result<LoopReport, SupervisorError<R::Error>> {
+    pub fn control_loop<R: Robot>(
+        &mut self,
+        robot: &mut R,
+        dt_s: f64,
+    ) -> Result<LoopReport, SupervisorError<R::Error>> {
         if self.state == State::AtGoal {
             return Ok(self.idle_report());
         }
@@ -223,12 +242,23 @@ impl Supervisor {
             return Ok(self.idle_report());
         }
         let raw = match self.state {
-            State::GoToGoal => self.go_to_goal.execute(self.headings.go_to_goal, self.time_s, self.v_max),
-            State::AvoidObstacles => {
-                self.avoid_obstacles.execute(self.headings.avoid_obstacles, self.time_s, self.v_max)
+            State::GoToGoal => {
+                self.go_to_goal
+                    .execute(self.headings.go_to_goal, self.time_s, self.v_max)
             }
-            State::SlideLeft => self.follow_wall.execute(self.headings.follow_left.heading, self.time_s, self.v_max),
-            State::SlideRight => self.follow_wall.execute(self.headings.follow_right.heading, self.time_s, self.v_max),
+            State::AvoidObstacles => {
+                self.avoid_obstacles
+                    .execute(self.headings.avoid_obstacles, self.time_s, self.v_max)
+            }
+            State::SlideLeft => {
+                self.follow_wall
+                    .execute(self.headings.follow_left.heading, self.time_s, self.v_max)
+            }
+            State::SlideRight => self.follow_wall.execute(
+                self.headings.follow_right.heading,
+                self.time_s,
+                self.v_max,
+            ),
             State::AtGoal => Command::default(),
         };
         if !(raw.v_m_s.is_finite() && raw.omega_rad_s.is_finite()) {
@@ -277,10 +307,16 @@ impl Supervisor {
         let pose = self.odometry.pose;
         self.headings.go_to_goal = GoToGoal::heading(&pose, self.goal);
         self.headings.avoid_obstacles = self.avoid_obstacles.heading(&self.perception);
-        self.headings.follow_left =
-            self.follow_wall.estimate(Side::Left, &self.config.slide_left_sensors, &self.perception);
-        self.headings.follow_right =
-            self.follow_wall.estimate(Side::Right, &self.config.slide_right_sensors, &self.perception);
+        self.headings.follow_left = self.follow_wall.estimate(
+            Side::Left,
+            &self.config.slide_left_sensors,
+            &self.perception,
+        );
+        self.headings.follow_right = self.follow_wall.estimate(
+            Side::Right,
+            &self.config.slide_right_sensors,
+            &self.perception,
+        );
     }
 
     /// The conditions the state machine sees this loop.
@@ -288,9 +324,12 @@ impl Supervisor {
         let c = &self.config;
         let distance = self.distance_to_goal_m();
         let forward_below = |limit: f64| {
-            c.forward_sensors
-                .iter()
-                .any(|&i| self.perception.distances_m.get(i).is_some_and(|&d| d < limit))
+            c.forward_sensors.iter().any(|&i| {
+                self.perception
+                    .distances_m
+                    .get(i)
+                    .is_some_and(|&d| d < limit)
+            })
         };
         let h = &self.headings;
         Conditions {
@@ -299,7 +338,11 @@ impl Supervisor {
             at_obstacle: forward_below(c.obstacle_distance_m),
             progress_made: distance < self.best_distance_m - c.progress_epsilon_m,
             slide_left: slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_left.heading),
-            slide_right: slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_right.heading),
+            slide_right: slides_towards_goal(
+                h.go_to_goal,
+                h.avoid_obstacles,
+                h.follow_right.heading,
+            ),
         }
     }
 
@@ -374,7 +417,8 @@ fn slides_towards_goal(gtg: Vector2<f64>, ao: Vector2<f64>, fw: Vector2<f64>) ->
     let ao_gtg = cross(ao, gtg);
     let ao_fw = cross(ao, fw);
     let fw_gtg = cross(fw, gtg);
-    (ao_gtg > 0.0 && ao_fw > 0.0 && fw_gtg > 0.0) || (ao_gtg <= 0.0 && ao_fw <= 0.0 && fw_gtg <= 0.0)
+    (ao_gtg > 0.0 && ao_fw > 0.0 && fw_gtg > 0.0)
+        || (ao_gtg <= 0.0 && ao_fw <= 0.0 && fw_gtg <= 0.0)
 }
 
 #[cfg(test)]

@@ -15,7 +15,12 @@ pub struct Odometry {
 
 impl Odometry {
     /// Starts from `pose` with the encoders at zero.
-    pub fn new(pose: Pose, wheel_radius_m: f64, wheel_base_m: f64, ticks_per_revolution: u32) -> Self {
+    pub fn new(
+        pose: Pose,
+        wheel_radius_m: f64,
+        wheel_base_m: f64,
+        ticks_per_revolution: u32,
+    ) -> Self {
         Odometry {
             pose,
             prev_ticks: [0, 0],

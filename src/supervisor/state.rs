@@ -129,8 +129,17 @@ mod tests {
 
     #[test]
     fn go_to_goal_transitions() {
-        assert_eq!(next_state(GoToGoal, &c(|c| c.danger = true)), AvoidObstacles);
-        let near = |sl, sr| c(|c| { c.at_obstacle = true; c.slide_left = sl; c.slide_right = sr; });
+        assert_eq!(
+            next_state(GoToGoal, &c(|c| c.danger = true)),
+            AvoidObstacles
+        );
+        let near = |sl, sr| {
+            c(|c| {
+                c.at_obstacle = true;
+                c.slide_left = sl;
+                c.slide_right = sr;
+            })
+        };
         assert_eq!(next_state(GoToGoal, &near(true, false)), SlideLeft);
         assert_eq!(next_state(GoToGoal, &near(false, true)), SlideRight);
         assert_eq!(next_state(GoToGoal, &near(true, true)), GoToGoal);
@@ -140,20 +149,74 @@ mod tests {
 
     #[test]
     fn avoid_obstacles_transitions() {
-        assert_eq!(next_state(AvoidObstacles, &c(|c| { c.danger = true; c.slide_left = true; })), AvoidObstacles);
-        assert_eq!(next_state(AvoidObstacles, &c(|c| c.slide_left = true)), SlideLeft);
-        assert_eq!(next_state(AvoidObstacles, &c(|c| c.slide_right = true)), SlideRight);
+        assert_eq!(
+            next_state(
+                AvoidObstacles,
+                &c(|c| {
+                    c.danger = true;
+                    c.slide_left = true;
+                })
+            ),
+            AvoidObstacles
+        );
+        assert_eq!(
+            next_state(AvoidObstacles, &c(|c| c.slide_left = true)),
+            SlideLeft
+        );
+        assert_eq!(
+            next_state(AvoidObstacles, &c(|c| c.slide_right = true)),
+            SlideRight
+        );
         assert_eq!(next_state(AvoidObstacles, &c(|_| {})), GoToGoal);
-        assert_eq!(next_state(AvoidObstacles, &c(|c| { c.slide_left = true; c.slide_right = true; })), AvoidObstacles);
+        assert_eq!(
+            next_state(
+                AvoidObstacles,
+                &c(|c| {
+                    c.slide_left = true;
+                    c.slide_right = true;
+                })
+            ),
+            AvoidObstacles
+        );
     }
 
     #[test]
     fn slide_transitions() {
-        assert_eq!(next_state(SlideLeft, &c(|c| c.danger = true)), AvoidObstacles);
-        assert_eq!(next_state(SlideLeft, &c(|c| c.progress_made = true)), GoToGoal);
-        assert_eq!(next_state(SlideLeft, &c(|c| { c.progress_made = true; c.slide_left = true; })), SlideLeft);
-        assert_eq!(next_state(SlideLeft, &c(|c| c.slide_right = true)), SlideLeft);
-        assert_eq!(next_state(SlideRight, &c(|c| c.progress_made = true)), GoToGoal);
-        assert_eq!(next_state(SlideRight, &c(|c| { c.progress_made = true; c.slide_right = true; })), SlideRight);
+        assert_eq!(
+            next_state(SlideLeft, &c(|c| c.danger = true)),
+            AvoidObstacles
+        );
+        assert_eq!(
+            next_state(SlideLeft, &c(|c| c.progress_made = true)),
+            GoToGoal
+        );
+        assert_eq!(
+            next_state(
+                SlideLeft,
+                &c(|c| {
+                    c.progress_made = true;
+                    c.slide_left = true;
+                })
+            ),
+            SlideLeft
+        );
+        assert_eq!(
+            next_state(SlideLeft, &c(|c| c.slide_right = true)),
+            SlideLeft
+        );
+        assert_eq!(
+            next_state(SlideRight, &c(|c| c.progress_made = true)),
+            GoToGoal
+        );
+        assert_eq!(
+            next_state(
+                SlideRight,
+                &c(|c| {
+                    c.progress_made = true;
+                    c.slide_right = true;
+                })
+            ),
+            SlideRight
+        );
     }
 }

@@ -22,9 +22,11 @@ pub use robot::SimRobot;
 use crate::geometry::Pose;
 use crate::hal::RobotDescription;
 use crate::map::{Map, Obstacle};
+use parry2d_f64::bounding_volume::BoundingVolume;
 use rapier2d_f64::prelude::{
-    ActiveCollisionTypes, BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet, CollisionPipeline,
-    IslandManager, NarrowPhase, QueryFilter, Ray, RigidBodyBuilder, RigidBodySet, Vector,
+    ActiveCollisionTypes, BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet,
+    CollisionPipeline, IslandManager, NarrowPhase, QueryFilter, Ray, RigidBodyBuilder,
+    RigidBodySet, Vector,
 };
 
 /// Why a world could not be built.
@@ -126,28 +128,42 @@ impl World {
     ///
     /// # Errors
     /// [`WorldError::Robot`] when the description is invalid.
-    pub fn add_robot(&mut self, description: RobotDescription, pose: Pose) -> Result<usize, WorldError> {
+    pub fn add_robot(
+        &mut self,
+        description: RobotDescription,
+        pose: Pose,
+    ) -> Result<usize, WorldError> {
         let index = self.robots.len();
         description
             .validate()
             .map_err(|message| WorldError::Robot { index, message })?;
-        let hull: Vec<Vector> = description.body.iter().map(|p| Vector::new(p[0], p[1])).collect();
+        let hull: Vec<Vector> = description
+            .body
+            .iter()
+            .map(|p| Vector::new(p[0], p[1]))
+            .collect();
         let shape = ColliderBuilder::convex_hull(&hull).ok_or_else(|| WorldError::Robot {
             index,
             message: "the body polygon has no area".into(),
         })?;
-        let body = self.bodies.insert(
-            RigidBodyBuilder::kinematic_position_based().pose(to_rapier(pose)),
-        );
+        let body = self
+            .bodies
+            .insert(RigidBodyBuilder::kinematic_position_based().pose(to_rapier(pose)));
         // A sensor collider: rapier reports exact overlaps (intersections)
         // with everything, fixed obstacles and other robots alike.
         let collider = self.colliders.insert_with_parent(
-            shape.sensor(true).active_collision_types(ActiveCollisionTypes::all()),
+            shape
+                .sensor(true)
+                .active_collision_types(ActiveCollisionTypes::all()),
             body,
             &mut self.bodies,
         );
         let n = description.sensors.len();
-        let readings = description.sensors.iter().map(|s| s.response.reading(None)).collect();
+        let readings = description
+            .sensors
+            .iter()
+            .map(|s| s.response.reading(None))
+            .collect();
         self.robots.push(SimRobot {
             description,
             pose,
@@ -223,16 +239,54 @@ impl World {
             );
             for (i, sensor) in robot.description.sensors.iter().enumerate() {
                 let range = sensor.response.max_range_m();
-                let mount = robot.pose.compose(&Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad));
+                let mount =
+                    robot
+                        .pose
+                        .compose(&Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad));
                 let tip = mount.transform_point(nalgebra::Vector2::new(range, 0.0));
                 // The ray spans the beam, so the time of impact is the
                 // fraction of the range, as the reference's segment test.
-                let ray = Ray::new(Vector::new(mount.x, mount.y), Vector::new(tip.x - mount.x, tip.y - mount.y));
+                let ray = Ray::new(
+                    Vector::new(mount.x, mount.y),
+                    Vector::new(tip.x - mount.x, tip.y - mount.y),
+                );
                 let hit = query.cast_ray(&ray, 1.0, true).map(|(_, toi)| range * toi);
                 robot.sensed_m[i] = hit;
                 robot.readings[i] = sensor.response.reading(hit);
             }
         }
+    }
+
+    /// The true distance between robot `index`'s body and the nearest
+    /// other solid (obstacle or robot), if it is below `below_m`; `None`
+    /// when nothing is that close (or the robot does not exist). Cheap when
+    /// `below_m` is small: only solids in the body's box grown by
+    /// `below_m` are measured.
+    pub fn clearance_below(&self, index: usize, below_m: f64) -> Option<f64> {
+        let robot = self.robots.get(index)?;
+        let own = self.colliders.get(robot.collider)?;
+        let reach = if below_m.is_finite() { below_m } else { 1e12 };
+        let aabb = own.compute_aabb().loosened(reach.max(0.0));
+        let query = self.broad_phase.as_query_pipeline(
+            self.narrow_phase.query_dispatcher(),
+            &self.bodies,
+            &self.colliders,
+            QueryFilter::default().exclude_collider(robot.collider),
+        );
+        query
+            .intersect_aabb_conservative(aabb)
+            .filter_map(|(_, other)| {
+                parry2d_f64::query::distance(
+                    own.position(),
+                    own.shape(),
+                    other.position(),
+                    other.shape(),
+                )
+                .ok()
+            })
+            .map(|d| d.distance)
+            .filter(|&d| d < below_m)
+            .min_by(f64::total_cmp)
     }
 
     /// The robots, in the order they were added.
@@ -295,8 +349,13 @@ mod tests {
 
     #[test]
     fn driving_into_a_wall_is_a_collision() {
-        let mut world = World::from_map(&wall_ahead(0.01), &RobotDescription::khepera_iii()).unwrap();
-        world.robot_mut(0).unwrap().set_wheel_drive_rates(10.0, 10.0).unwrap();
+        let mut world =
+            World::from_map(&wall_ahead(0.01), &RobotDescription::khepera_iii()).unwrap();
+        world
+            .robot_mut(0)
+            .unwrap()
+            .set_wheel_drive_rates(10.0, 10.0)
+            .unwrap();
         let mut steps = 0;
         while !world.step(0.05) {
             steps += 1;
@@ -308,9 +367,32 @@ mod tests {
     }
 
     #[test]
+    fn clearance_is_the_true_gap_to_the_nearest_solid() {
+        let world = World::from_map(&wall_ahead(0.05), &RobotDescription::khepera_iii()).unwrap();
+        let gap = world.clearance_below(0, f64::INFINITY).unwrap();
+        assert!((gap - 0.05).abs() < 1e-9, "{gap}");
+        assert_eq!(world.clearance_below(0, 0.04), None);
+        assert!(World::from_map(
+            &Map {
+                obstacles: vec![],
+                ..wall_ahead(0.0)
+            },
+            &RobotDescription::khepera_iii()
+        )
+        .unwrap()
+        .clearance_below(0, f64::INFINITY)
+        .is_none());
+    }
+
+    #[test]
     fn encoders_truncate_accumulated_revolutions() {
-        let mut world = World::from_map(&wall_ahead(5.0), &RobotDescription::khepera_iii()).unwrap();
-        world.robot_mut(0).unwrap().set_wheel_drive_rates(1.0, -1.0).unwrap();
+        let mut world =
+            World::from_map(&wall_ahead(5.0), &RobotDescription::khepera_iii()).unwrap();
+        world
+            .robot_mut(0)
+            .unwrap()
+            .set_wheel_drive_rates(1.0, -1.0)
+            .unwrap();
         world.step(0.05);
         world.step(0.05);
         // 2 · 0.05 rad = 0.1 rad = 0.0159 rev · 2765 = 44.006 ticks
@@ -319,7 +401,8 @@ mod tests {
 
     #[test]
     fn wheel_rates_are_only_clamped_from_above() {
-        let mut world = World::from_map(&wall_ahead(5.0), &RobotDescription::khepera_iii()).unwrap();
+        let mut world =
+            World::from_map(&wall_ahead(5.0), &RobotDescription::khepera_iii()).unwrap();
         let r = world.robot_mut(0).unwrap();
         r.set_wheel_drive_rates(20.0, -20.0).unwrap();
         assert_eq!(r.wheel_rates_rad_s(), [15.0, -20.0]);

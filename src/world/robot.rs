@@ -64,15 +64,21 @@ impl SimRobot {
         let r = self.description.wheel_radius_m;
         let n = self.description.ticks_per_revolution as f64;
         let mut travel = [0.0; 2];
-        for w in 0..2 {
-            let angle = dt_s * self.wheel_rates_rad_s[w];
-            travel[w] = r * angle;
-            self.revolutions[w] += angle / (2.0 * core::f64::consts::PI);
+        for ((t, rev), (tick, rate)) in travel
+            .iter_mut()
+            .zip(&mut self.revolutions)
+            .zip(self.ticks.iter_mut().zip(self.wheel_rates_rad_s))
+        {
+            let angle = dt_s * rate;
+            *t = r * angle;
+            *rev += angle / (2.0 * core::f64::consts::PI);
             // Truncation toward zero, as the reference's `int()`; saturates
             // rather than wraps on absurd values.
-            self.ticks[w] = (self.revolutions[w] * n) as i64;
+            *tick = (*rev * n) as i64;
         }
-        self.pose = self.pose.drive(travel[0], travel[1], self.description.wheel_base_m);
+        self.pose = self
+            .pose
+            .drive(travel[0], travel[1], self.description.wheel_base_m);
     }
 }
 
@@ -99,7 +105,11 @@ impl WheelDrive for SimRobot {
     /// Holds the rates for the next world steps, each clamped from above
     /// to the motor limit (negative rates pass, as on the reference). A
     /// non-finite rate stops that wheel.
-    fn set_wheel_drive_rates(&mut self, left_rad_s: f64, right_rad_s: f64) -> Result<(), Infallible> {
+    fn set_wheel_drive_rates(
+        &mut self,
+        left_rad_s: f64,
+        right_rad_s: f64,
+    ) -> Result<(), Infallible> {
         let max = self.description.max_wheel_rate_rad_s;
         let limit = |v: f64| if v.is_finite() { v.min(max) } else { 0.0 };
         self.wheel_rates_rad_s = [limit(left_rad_s), limit(right_rad_s)];

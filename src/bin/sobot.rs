@@ -1,0 +1,350 @@
+//! `sobot`: the command-line front end. Parses arguments, calls the
+//! library, owns every file it writes, and turns errors into messages and
+//! exit codes (0 = the simulation ran, whatever its outcome; 2 = bad input
+//! or unwritable output).
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use sobot::batch;
+use sobot::hal::RobotDescription;
+use sobot::map::{random_map, Map, RandomMapSpec};
+use sobot::sim::{self, Outcome, RunOptions, Simulation};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "sobot",
+    version,
+    about = "Program mobile robots and simulate them, headless and fast"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a Khepera III on a map until goal, collision or timeout; write
+    /// trajectory.csv and plot.png.
+    Run(RunArgs),
+    /// Write random maps drawn from the reference generator's distributions.
+    Random(RandomArgs),
+    /// Run many maps in parallel and write one results row per map.
+    Batch(BatchArgs),
+    /// Join results files (e.g. one per shard) into one, as a single batch writes it.
+    Merge(MergeArgs),
+}
+
+#[derive(Args)]
+struct RandomArgs {
+    /// The seed (the first seed with --count).
+    #[arg(long)]
+    seed: u64,
+    /// How many maps, for seeds N..N+K; then --out is a directory.
+    #[arg(long, value_name = "K")]
+    count: Option<u64>,
+    /// The map file to write (default: standard output), or the directory with --count.
+    #[arg(long, value_name = "PATH")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct BatchArgs {
+    /// Run every *.toml below this directory (recursively).
+    #[arg(
+        long,
+        value_name = "DIR",
+        conflicts_with = "seeds",
+        required_unless_present = "seeds"
+    )]
+    maps: Option<PathBuf>,
+    /// Run random maps for seeds A..B (end exclusive: 0..500 is 500 maps).
+    #[arg(long, value_name = "A..B")]
+    seeds: Option<String>,
+    /// The results file (CSV); the summary goes next to it as .summary.json.
+    #[arg(long, value_name = "FILE", default_value = "results.csv")]
+    out: PathBuf,
+    /// Keep the rows already in the results file and run only the other maps.
+    #[arg(long)]
+    resume: bool,
+    /// Run only shard K of N (0-based), chosen by map name: K/N.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    threads: usize,
+    /// Simulated time limit of each run (seconds).
+    #[arg(long, value_name = "SECONDS", default_value_t = 120.0)]
+    max_time: f64,
+    /// Write the PNG of every map with a selected outcome into DIR.
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
+    /// The outcomes --plots draws, comma-separated.
+    #[arg(
+        long,
+        value_name = "OUTCOMES",
+        default_value = "collision,timeout,fault",
+        value_delimiter = ','
+    )]
+    plots_for: Vec<String>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct MergeArgs {
+    /// Results files to join.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// The merged results file; the summary goes next to it.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// The map file (TOML).
+    #[arg(long, value_name = "FILE")]
+    map: PathBuf,
+    /// Directory to write trajectory.csv and plot.png into (created if needed).
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Simulated time limit before a timeout (seconds).
+    #[arg(long, value_name = "SECONDS", default_value_t = 120.0)]
+    max_time: f64,
+    /// Print the summary as a JSON object instead of a sentence.
+    #[arg(long)]
+    json: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run(&args),
+        Command::Random(args) => random(&args),
+        Command::Batch(args) => batch(&args),
+        Command::Merge(args) => merge(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(args: &RunArgs) -> Result<()> {
+    let map = Map::load(&args.map)?;
+    let robot = RobotDescription::khepera_iii();
+    let options = RunOptions {
+        max_time_s: args.max_time,
+        ..RunOptions::default()
+    };
+    let simulation = Simulation::new(&map, &robot, options)
+        .with_context(|| format!("{}", args.map.display()))?;
+    prepare_output_dir(&args.out)?;
+
+    let result = simulation.run(true);
+
+    let mut csv = Vec::new();
+    sim::write_trajectory_csv(&result.samples, &mut csv)?;
+    let png = sobot::plot::render_run_png(&map, &robot, &result).context("drawing the plot")?;
+    let csv_path = args.out.join("trajectory.csv");
+    let png_path = args.out.join("plot.png");
+    write(&csv_path, &csv)?;
+    write(&png_path, &png)?;
+
+    let s = result.summary();
+    if args.json {
+        println!("{}", serde_json::to_string(&s)?);
+    } else {
+        println!(
+            "{}: {} after {} steps ({:.2} s simulated), path {:.3} m",
+            s.map, s.outcome, s.steps, s.sim_time_s, s.path_length_m
+        );
+        eprintln!("wrote {} and {}", csv_path.display(), png_path.display());
+    }
+    Ok(())
+}
+
+/// Creates `dir` and checks it can be written to, before any simulation work.
+fn prepare_output_dir(dir: &Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        bail!(
+            "{}: output path exists and is not a directory",
+            dir.display()
+        );
+    }
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create the output directory", dir.display()))?;
+    let probe = dir.join(format!(".sobot-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("{}: output directory is not writable", dir.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<()> {
+    sim::write_atomically(path, bytes).with_context(|| format!("{}: cannot write", path.display()))
+}
+
+fn random(args: &RandomArgs) -> Result<()> {
+    let robot = RobotDescription::khepera_iii();
+    let spec = RandomMapSpec::default();
+    match args.count {
+        None => {
+            let map = random_map(args.seed, &spec, &robot);
+            match &args.out {
+                Some(path) => {
+                    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+                        std::fs::create_dir_all(parent)
+                            .with_context(|| format!("{}: cannot create", parent.display()))?;
+                    }
+                    map.save(path)?
+                }
+                None => print!("{}", map.to_toml()),
+            }
+        }
+        Some(count) => {
+            let Some(dir) = &args.out else {
+                bail!("--count needs --out DIR");
+            };
+            prepare_output_dir(dir)?;
+            let end = args
+                .seed
+                .checked_add(count)
+                .context("--seed + --count overflows")?;
+            for seed in args.seed..end {
+                let map = random_map(seed, &spec, &robot);
+                map.save(dir.join(format!("{}.toml", map.display_name())))?;
+            }
+            eprintln!("wrote {count} maps into {}", dir.display());
+        }
+    }
+    Ok(())
+}
+
+fn parse_seeds(text: &str) -> Result<std::ops::Range<u64>> {
+    let (a, b) = text
+        .split_once("..")
+        .with_context(|| format!("--seeds `{text}` is not of the form A..B"))?;
+    let a: u64 = a
+        .trim()
+        .parse()
+        .with_context(|| format!("--seeds: `{a}` is not a whole number"))?;
+    let b: u64 = b
+        .trim()
+        .parse()
+        .with_context(|| format!("--seeds: `{b}` is not a whole number"))?;
+    if b <= a {
+        bail!("--seeds {text}: the end (exclusive) must be larger than the start");
+    }
+    Ok(a..b)
+}
+
+fn parse_outcome(name: &str) -> Result<Outcome> {
+    Ok(match name.trim() {
+        "goal" => Outcome::Goal,
+        "collision" => Outcome::Collision,
+        "timeout" => Outcome::Timeout,
+        "fault" => Outcome::Fault,
+        other => {
+            bail!("--plots-for: `{other}` is not an outcome (goal, collision, timeout, fault)")
+        }
+    })
+}
+
+fn batch(args: &BatchArgs) -> Result<()> {
+    let mut jobs = match (&args.maps, &args.seeds) {
+        (Some(dir), _) => batch::jobs_in_dir(dir)?,
+        (None, Some(seeds)) => batch::jobs_for_seeds(parse_seeds(seeds)?),
+        (None, None) => bail!("give --maps DIR or --seeds A..B"),
+    };
+    if let Some(shard) = &args.shard {
+        let shard = batch::Shard::parse(shard).map_err(anyhow::Error::msg)?;
+        jobs.retain(|j| shard.contains(&j.name));
+    }
+    let plots = match &args.plots {
+        Some(dir) => Some(batch::PlotRequest {
+            dir: dir.clone(),
+            outcomes: args
+                .plots_for
+                .iter()
+                .map(|o| parse_outcome(o))
+                .collect::<Result<_>>()?,
+        }),
+        None => None,
+    };
+    let options = batch::BatchOptions {
+        run: RunOptions {
+            max_time_s: args.max_time,
+            ..RunOptions::default()
+        },
+        threads: args.threads,
+        resume: args.resume,
+        plots,
+    };
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(jobs.len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} maps, {elapsed} elapsed, ETA {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let report = batch::run_batch(
+        &jobs,
+        &RobotDescription::khepera_iii(),
+        &args.out,
+        &options,
+        &|done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        },
+    )?;
+    bar.finish_and_clear();
+    if report.resumed > 0 || report.dropped > 0 {
+        eprintln!(
+            "resumed: kept {} rows, dropped {} torn or unreadable lines",
+            report.resumed, report.dropped
+        );
+    }
+    print_summary(&report.summary, args.json)?;
+    eprintln!(
+        "wrote {} and {}",
+        args.out.display(),
+        batch::summary_path(&args.out).display()
+    );
+    Ok(())
+}
+
+fn merge(args: &MergeArgs) -> Result<()> {
+    let summary = batch::merge(&args.files, &args.out)?;
+    print_summary(&summary, args.json)?;
+    eprintln!(
+        "wrote {} and {}",
+        args.out.display(),
+        batch::summary_path(&args.out).display()
+    );
+    Ok(())
+}
+
+fn print_summary(summary: &batch::BatchSummary, json: bool) -> Result<()> {
+    if json {
+        println!("{}", serde_json::to_string(summary)?);
+    } else {
+        println!("{}", summary.line());
+    }
+    Ok(())
+}
