@@ -137,7 +137,12 @@ pub fn signed_area2(points: &[[f64; 2]]) -> f64 {
 /// (`[inf, inf, -inf, -inf]` when empty).
 pub fn bounding_box(points: &[[f64; 2]]) -> [f64; 4] {
     points.iter().fold(
-        [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
+        [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ],
         |[x0, y0, x1, y1], p| [x0.min(p[0]), y0.min(p[1]), x1.max(p[0]), y1.max(p[1])],
     )
 }
@@ -171,7 +176,11 @@ pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let (p, a, b) = (Vector2::from(p), Vector2::from(a), Vector2::from(b));
     let ab = b - a;
     let len2 = ab.norm_squared();
-    let t = if len2 > 0.0 { ((p - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (p - (a + ab * t)).norm()
 }
 
@@ -254,22 +263,37 @@ mod tests {
         cw.reverse();
         for poly in [&square[..], &cw[..]] {
             assert!(point_in_convex_polygon([0.5, 0.5], poly));
-            assert!(point_in_convex_polygon([1.0, 0.5], poly), "the boundary counts");
+            assert!(
+                point_in_convex_polygon([1.0, 0.5], poly),
+                "the boundary counts"
+            );
             assert!(point_in_convex_polygon([0.0, 0.0], poly), "a corner counts");
             assert!(!point_in_convex_polygon([1.01, 0.5], poly));
             assert!(!point_in_convex_polygon([f64::NAN, 0.5], poly));
         }
         assert!(!point_in_convex_polygon([0.0, 0.0], &square[..2]));
         assert!(signed_area2(&square) > 0.0 && signed_area2(&cw) < 0.0);
-        assert_eq!(bounding_box(&[[1.0, -2.0], [-3.0, 4.0]]), [-3.0, -2.0, 1.0, 4.0]);
+        assert_eq!(
+            bounding_box(&[[1.0, -2.0], [-3.0, 4.0]]),
+            [-3.0, -2.0, 1.0, 4.0]
+        );
     }
 
     #[test]
     fn polygons_and_circles() {
         let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
-        assert!(convex_polygon_overlaps_circle(&square, [0.5, 0.5], 0.01), "centre inside");
-        assert!(convex_polygon_overlaps_circle(&square, [0.5, 0.5], 10.0), "square inside the disc");
-        assert!(convex_polygon_overlaps_circle(&square, [1.5, 0.5], 0.5), "touching an edge");
+        assert!(
+            convex_polygon_overlaps_circle(&square, [0.5, 0.5], 0.01),
+            "centre inside"
+        );
+        assert!(
+            convex_polygon_overlaps_circle(&square, [0.5, 0.5], 10.0),
+            "square inside the disc"
+        );
+        assert!(
+            convex_polygon_overlaps_circle(&square, [1.5, 0.5], 0.5),
+            "touching an edge"
+        );
         assert!(!convex_polygon_overlaps_circle(&square, [1.5, 0.5], 0.49));
         // Near a corner: the bounding boxes overlap, the shapes do not.
         assert!(!convex_polygon_overlaps_circle(&square, [1.3, 1.3], 0.4));
@@ -300,15 +324,25 @@ mod tests {
                         let a = regular(n, 1.0, 0.0, 0.0, n % 2 == 0);
                         let b = regular(m, 0.7, i as f64 * 0.17, j as f64 * 0.13, m % 2 == 1);
                         let plain = convex_polygons_overlap(&a, &b);
-                        assert_eq!(convex_polygons_overlap_fast(&a, &b), plain, "{n} {m} {i} {j}");
+                        assert_eq!(
+                            convex_polygons_overlap_fast(&a, &b),
+                            plain,
+                            "{n} {m} {i} {j}"
+                        );
                         overlapping += plain as usize;
                     }
                 }
             }
         }
-        assert!(overlapping > 1000 && overlapping < 27 * 625, "{overlapping}");
+        assert!(
+            overlapping > 1000 && overlapping < 27 * 625,
+            "{overlapping}"
+        );
         let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
-        assert!(convex_polygons_overlap_fast(&square, &square.map(|p| [p[0] + 1.0, p[1]])), "touching counts");
+        assert!(
+            convex_polygons_overlap_fast(&square, &square.map(|p| [p[0] + 1.0, p[1]])),
+            "touching counts"
+        );
     }
 
     #[test]

@@ -169,6 +169,12 @@ fn run(args: &RunArgs) -> Result<()> {
             "{}: {} after {} steps ({:.2} s simulated), path {:.3} m",
             s.map, s.outcome, s.steps, s.sim_time_s, s.path_length_m
         );
+        for r in s.robots.iter().flatten() {
+            println!(
+                "  robot {}: {} after {} steps ({:.2} s), path {:.3} m",
+                r.robot, r.outcome, r.steps, r.sim_time_s, r.path_length_m
+            );
+        }
         eprintln!("wrote {} and {}", csv_path.display(), png_path.display());
     }
     Ok(())

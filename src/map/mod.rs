@@ -41,8 +41,8 @@ mod random;
 pub use random::{random_map, RandomMapSpec};
 
 use crate::geometry::{
-    bounding_box, convex_polygon_overlaps_circle, convex_polygons_overlap_fast, is_convex, point_in_convex_polygon,
-    Pose,
+    bounding_box, convex_polygon_overlaps_circle, convex_polygons_overlap_fast, is_convex,
+    point_in_convex_polygon, Pose,
 };
 use crate::hal::RobotDescription;
 use serde::{Deserialize, Serialize};
@@ -146,13 +146,19 @@ impl Obstacle {
     /// Whether the point `p` (world frame) lies inside the obstacle or on its boundary.
     pub fn contains_point(&self, p: [f64; 2]) -> bool {
         match self {
-            Obstacle::Rectangle { center, size, theta } => {
+            Obstacle::Rectangle {
+                center,
+                size,
+                theta,
+            } => {
                 let (s, c) = theta.sin_cos();
                 let (dx, dy) = (p[0] - center[0], p[1] - center[1]);
                 let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
                 u.abs() <= size[0] / 2.0 && v.abs() <= size[1] / 2.0
             }
-            Obstacle::Circle { center, radius } => (p[0] - center[0]).hypot(p[1] - center[1]) <= *radius,
+            Obstacle::Circle { center, radius } => {
+                (p[0] - center[0]).hypot(p[1] - center[1]) <= *radius
+            }
             Obstacle::Polygon { points } => point_in_convex_polygon(p, points),
         }
     }
@@ -162,16 +168,21 @@ impl Obstacle {
     fn overlaps_convex(&self, body: &[[f64; 2]]) -> bool {
         let [bx0, by0, bx1, by1] = bounding_box(body);
         let [x0, y0, x1, y1] = match self {
-            Obstacle::Circle { center, radius } => {
-                [center[0] - radius, center[1] - radius, center[0] + radius, center[1] + radius]
-            }
+            Obstacle::Circle { center, radius } => [
+                center[0] - radius,
+                center[1] - radius,
+                center[0] + radius,
+                center[1] + radius,
+            ],
             _ => bounding_box(&self.outline(0)),
         };
         if x1 < bx0 || bx1 < x0 || y1 < by0 || by1 < y0 {
             return false;
         }
         match self {
-            Obstacle::Circle { center, radius } => convex_polygon_overlaps_circle(body, *center, *radius),
+            Obstacle::Circle { center, radius } => {
+                convex_polygon_overlaps_circle(body, *center, *radius)
+            }
             _ => convex_polygons_overlap_fast(&self.outline(0), body),
         }
     }
@@ -181,15 +192,23 @@ impl Obstacle {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         let within = |v: &[f64]| v.iter().all(|x| x.abs() <= MAX_COORDINATE_M);
         match self {
-            Obstacle::Rectangle { center, size, theta } => {
+            Obstacle::Rectangle {
+                center,
+                size,
+                theta,
+            } => {
                 if !finite(center) || !finite(size) || !theta.is_finite() {
                     Some(format!(
-                        "a rectangle's center, size and theta must be finite numbers, not center = {}, size = {}, theta = {theta}",
+                        "a rectangle's center, size and theta must be finite numbers, not center = {}, size = {}, theta = {}",
                         show(center),
-                        show(size)
+                        show(size),
+                        num(*theta)
                     ))
                 } else if size[0] <= 0.0 || size[1] <= 0.0 {
-                    Some(format!("a rectangle's size must be positive, not {}", show(size)))
+                    Some(format!(
+                        "a rectangle's size must be positive, not {}",
+                        show(size)
+                    ))
                 } else if !within(center) || !within(size) {
                     Some(format!(
                         "a rectangle's center and size must lie within ±{MAX_COORDINATE_M:e} m, not center = {}, size = {}",
@@ -203,8 +222,9 @@ impl Obstacle {
             Obstacle::Circle { center, radius } => {
                 if !finite(center) || !radius.is_finite() {
                     Some(format!(
-                        "a circle's center and radius must be finite numbers, not center = {}, radius = {radius}",
-                        show(center)
+                        "a circle's center and radius must be finite numbers, not center = {}, radius = {}",
+                        show(center),
+                        num(*radius)
                     ))
                 } else if *radius <= 0.0 {
                     Some(format!("a circle's radius must be positive, not {radius}"))
@@ -219,9 +239,15 @@ impl Obstacle {
             }
             Obstacle::Polygon { points } => {
                 if points.len() < 3 {
-                    Some(format!("a polygon needs at least 3 points, not {}", points.len()))
+                    Some(format!(
+                        "a polygon needs at least 3 points, not {}",
+                        points.len()
+                    ))
                 } else if let Some(k) = points.iter().position(|p| !finite(p)) {
-                    Some(format!("a polygon's points must be finite numbers, not point {k} = {}", show(&points[k])))
+                    Some(format!(
+                        "a polygon's points must be finite numbers, not point {k} = {}",
+                        show(&points[k])
+                    ))
                 } else if let Some(k) = points.iter().position(|p| !within(p)) {
                     Some(format!(
                         "a polygon's points must lie within ±{MAX_COORDINATE_M:e} m, not point {k} = {}",
@@ -237,9 +263,22 @@ impl Obstacle {
     }
 }
 
+/// A number as TOML writes it (`nan`, `inf`, `-inf` for the non-finite).
+fn num(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.into()
+    } else if x != 0.0 && !(1e-5..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
 /// `[a, b, ...]` as the file would write it.
 fn show(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+    let parts: Vec<String> = v.iter().map(|&x| num(x)).collect();
     format!("[{}]", parts.join(", "))
 }
 
@@ -335,40 +374,61 @@ impl RawObstacle {
     /// The obstacle, or the byte offset and text of what is wrong with it.
     fn into_obstacle(self, index: usize, header: usize) -> Result<Obstacle, (usize, String)> {
         let Some(shape) = self.shape else {
-            return Err((header, format!("obstacle {index}: missing field `shape` ({SHAPES})")));
+            return Err((
+                header,
+                format!("obstacle {index}: missing field `shape` ({SHAPES})"),
+            ));
         };
         let (takes, fields): (&str, [(&str, bool, bool); 5]) = match shape.get_ref().as_str() {
-            "rectangle" => ("`center`, `size` and optionally `theta`", [
-                ("center", self.center.is_some(), true),
-                ("size", self.size.is_some(), true),
-                ("theta", self.theta.is_some(), false),
-                ("radius", self.radius.is_some(), false),
-                ("points", self.points.is_some(), false),
-            ]),
-            "circle" => ("`center` and `radius`", [
-                ("center", self.center.is_some(), true),
-                ("radius", self.radius.is_some(), true),
-                ("size", self.size.is_some(), false),
-                ("theta", self.theta.is_some(), false),
-                ("points", self.points.is_some(), false),
-            ]),
-            "polygon" => ("`points`", [
-                ("points", self.points.is_some(), true),
-                ("center", self.center.is_some(), false),
-                ("size", self.size.is_some(), false),
-                ("theta", self.theta.is_some(), false),
-                ("radius", self.radius.is_some(), false),
-            ]),
+            "rectangle" => (
+                "`center`, `size` and optionally `theta`",
+                [
+                    ("center", self.center.is_some(), true),
+                    ("size", self.size.is_some(), true),
+                    ("theta", self.theta.is_some(), false),
+                    ("radius", self.radius.is_some(), false),
+                    ("points", self.points.is_some(), false),
+                ],
+            ),
+            "circle" => (
+                "`center` and `radius`",
+                [
+                    ("center", self.center.is_some(), true),
+                    ("radius", self.radius.is_some(), true),
+                    ("size", self.size.is_some(), false),
+                    ("theta", self.theta.is_some(), false),
+                    ("points", self.points.is_some(), false),
+                ],
+            ),
+            "polygon" => (
+                "`points`",
+                [
+                    ("points", self.points.is_some(), true),
+                    ("center", self.center.is_some(), false),
+                    ("size", self.size.is_some(), false),
+                    ("theta", self.theta.is_some(), false),
+                    ("radius", self.radius.is_some(), false),
+                ],
+            ),
             other => {
                 let hint = suggest(other, &["rectangle", "circle", "polygon"]);
                 return Err((
                     shape.span().start,
-                    format!("obstacle {index}: unknown shape `{}`, expected {SHAPES}{hint}", clip(other, 40)),
+                    format!(
+                        "obstacle {index}: unknown shape `{}`, expected {SHAPES}{hint}",
+                        clip(other, 40)
+                    ),
                 ));
             }
         };
         let kind = shape.get_ref();
-        let article = if kind == "rectangle" { "a rectangle" } else if kind == "circle" { "a circle" } else { "a polygon" };
+        let article = if kind == "rectangle" {
+            "a rectangle"
+        } else if kind == "circle" {
+            "a circle"
+        } else {
+            "a polygon"
+        };
         let span_of = |name: &str| match name {
             "center" => self.center.as_ref().map(|v| v.span().start),
             "size" => self.size.as_ref().map(|v| v.span().start),
@@ -378,7 +438,10 @@ impl RawObstacle {
         };
         for (name, present, required) in fields {
             if required && !present {
-                return Err((header, format!("obstacle {index}: {article} needs `{name}` (it takes {takes})")));
+                return Err((
+                    header,
+                    format!("obstacle {index}: {article} needs `{name}` (it takes {takes})"),
+                ));
             }
             if present && !required && !(kind == "rectangle" && name == "theta") {
                 return Err((
@@ -434,7 +497,9 @@ impl Map {
         }
         // Read at most one byte past the limit, whatever the file claims its size is.
         let mut bytes = Vec::new();
-        file.take(MAX_MAP_BYTES as u64 + 1).read_to_end(&mut bytes).map_err(io)?;
+        file.take(MAX_MAP_BYTES as u64 + 1)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
         if bytes.len() > MAX_MAP_BYTES {
             return Err(too_large(None));
         }
@@ -487,7 +552,23 @@ impl Map {
             });
         }
         let raw: RawMap = toml::from_str(text).map_err(|e| {
-            syntax(e.span().map_or(0, |s| s.start), explain(e.message()))
+            let span = e.span().unwrap_or(0..0);
+            let mut message = explain(e.message());
+            if message.starts_with("invalid type: map, expected a sequence")
+                && text
+                    .get(span.clone())
+                    .is_some_and(|t| t.starts_with("[obstacles]"))
+            {
+                message.push_str(
+                    " (give each obstacle its own `[[obstacles]]` header, with double brackets)",
+                );
+            }
+            if message == "duplicate key" {
+                if let Some(key) = text.get(span.clone()).filter(|k| !k.is_empty()) {
+                    message = format!("duplicate key `{}`", clip(key.trim(), 40));
+                }
+            }
+            syntax(span.start, message)
         })?;
         let Some(goal) = raw.goal else {
             let message = if text.trim().is_empty() {
@@ -517,7 +598,11 @@ impl Map {
         for (index, o) in raw_obstacles.into_iter().enumerate() {
             let header = o.span().start;
             places.obstacles.push(header);
-            obstacles.push(o.into_inner().into_obstacle(index, header).map_err(|(at, m)| syntax(at, m))?);
+            obstacles.push(
+                o.into_inner()
+                    .into_obstacle(index, header)
+                    .map_err(|(at, m)| syntax(at, m))?,
+            );
         }
         let map = Map {
             name: raw.name,
@@ -552,28 +637,40 @@ impl Map {
             return Err(invalid(
                 "start".into(),
                 places.start,
-                format!("must be three finite numbers [x, y, theta], not {}", show(&self.start)),
+                format!(
+                    "must be three finite numbers [x, y, theta], not {}",
+                    show(&self.start)
+                ),
             ));
         }
         if !self.start[..2].iter().all(|x| x.abs() <= MAX_COORDINATE_M) {
             return Err(invalid(
                 "start".into(),
                 places.start,
-                format!("must lie within ±{MAX_COORDINATE_M:e} m, not {}", show(&self.start)),
+                format!(
+                    "must lie within ±{MAX_COORDINATE_M:e} m, not {}",
+                    show(&self.start)
+                ),
             ));
         }
         if !self.goal.iter().all(|x| x.is_finite()) {
             return Err(invalid(
                 "goal".into(),
                 places.goal,
-                format!("must be two finite numbers [x, y], not {}", show(&self.goal)),
+                format!(
+                    "must be two finite numbers [x, y], not {}",
+                    show(&self.goal)
+                ),
             ));
         }
         if !self.goal.iter().all(|x| x.abs() <= MAX_COORDINATE_M) {
             return Err(invalid(
                 "goal".into(),
                 places.goal,
-                format!("must lie within ±{MAX_COORDINATE_M:e} m, not {}", show(&self.goal)),
+                format!(
+                    "must lie within ±{MAX_COORDINATE_M:e} m, not {}",
+                    show(&self.goal)
+                ),
             ));
         }
         if self.obstacles.len() > MAX_OBSTACLES {
@@ -644,9 +741,11 @@ impl Map {
     /// [`MapError::Io`].
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), MapError> {
         let path = path.as_ref();
-        crate::sim::write_atomically(path, self.to_toml().as_bytes()).map_err(|source| MapError::Io {
-            path: path.to_path_buf(),
-            source,
+        crate::sim::write_atomically(path, self.to_toml().as_bytes()).map_err(|source| {
+            MapError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
         })
     }
 
@@ -674,7 +773,15 @@ fn explain(message: &str) -> String {
         let mut quoted = rest.split('`').step_by(2);
         if let Some(field) = quoted.next() {
             let candidates: Vec<&str> = rest.split('`').skip(2).step_by(2).collect();
-            out.push_str(&suggest(field, &candidates));
+            if ["name", "start", "goal", "obstacles"].contains(&field)
+                && candidates.contains(&"shape")
+            {
+                out.push_str(&format!(
+                    " (`{field}` belongs at the top of the file, before the first `[[obstacles]]`)"
+                ));
+            } else {
+                out.push_str(&suggest(field, &candidates));
+            }
         }
     }
     out
@@ -701,13 +808,15 @@ fn edit_distance(a: &str, b: &str) -> usize {
     for (i, row) in d.iter_mut().enumerate() {
         row[0] = i;
     }
-    for j in 0..=b.len() {
-        d[0][j] = j;
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
     }
     for i in 1..=a.len() {
         for j in 1..=b.len() {
             let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut best = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            let mut best = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
                 best = best.min(d[i - 2][j - 2] + 1);
             }
@@ -829,5 +938,200 @@ points = [[2.0, 0.5], [2.2, 0.5], [2.1, 0.7]]
             Err(MapError::Syntax { line, .. }) => assert_eq!(line, 2),
             other => panic!("expected a syntax error, got {other:?}"),
         }
+    }
+
+    #[test]
+    fn a_map_validated_without_its_text_names_no_line() {
+        let mut m = parse(SAMPLE).unwrap();
+        m.obstacles[2] = Obstacle::Polygon {
+            points: vec![[2.0, 0.5], [2.2, 0.5]],
+        };
+        let msg = m.validate(Path::new("m.toml")).unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "m.toml: obstacle 2: a polygon needs at least 3 points, not 2"
+        );
+    }
+
+    #[test]
+    fn type_errors_point_at_the_value() {
+        let text = "goal = [1.0, 2.0]\n[[obstacles]]\nshape = \"circle\"\ncenter = [0.0, 1.0]\nradius = \"0.1\"\n";
+        let msg = parse(text).unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "m.toml:5:10: invalid type: string \"0.1\", expected a number"
+        );
+        let msg = parse("goal = [1.0]\n").unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "m.toml:1:8: invalid length 1, expected an array of length 2"
+        );
+    }
+
+    #[test]
+    fn misspelt_fields_get_a_suggestion_and_their_own_line() {
+        let text = "goal = [1.0, 2.0]\n[[obstacles]]\nshape = \"circle\"\ncenter = [0.0, 1.0]\nraduis = 1.0\n";
+        let msg = parse(text).unwrap_err().to_string();
+        assert!(
+            msg.starts_with("m.toml:5:1: unknown field `raduis`"),
+            "{msg}"
+        );
+        assert!(msg.ends_with("(did you mean `radius`?)"), "{msg}");
+        let msg = parse("gaol = [1.0, 2.0]\n").unwrap_err().to_string();
+        assert!(msg.ends_with("(did you mean `goal`?)"), "{msg}");
+        let msg = parse("[[obstacles]]\nshape = \"circle\"\ncenter = [0.0, 1.0]\nradius = 1.0\ngoal = [1.0, 2.0]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(msg.starts_with("m.toml:5:1: unknown field `goal`"), "{msg}");
+        assert!(
+            msg.ends_with(
+                "(`goal` belongs at the top of the file, before the first `[[obstacles]]`)"
+            ),
+            "{msg}"
+        );
+        let msg = parse("goal = [1.0, 2.0]\nwhatever = 1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(!msg.contains("did you mean"), "{msg}");
+    }
+
+    #[test]
+    fn shapes_take_their_own_fields_only() {
+        let with = |body: &str| {
+            parse(&format!("goal = [1.0, 2.0]\n\n[[obstacles]]\n{body}"))
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            with("shape = \"circle\"\ncenter = [0.0, 1.0]\n"),
+            "m.toml:3:1: obstacle 0: a circle needs `radius` (it takes `center` and `radius`)"
+        );
+        assert_eq!(
+            with("shape = \"circle\"\ncenter = [0.0, 1.0]\nradius = 1.0\ntheta = 0.5\n"),
+            "m.toml:7:9: obstacle 0: a circle has no `theta` (it takes `center` and `radius`)"
+        );
+        assert_eq!(
+            with("shape = \"polygon\"\npoints = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]\nsize = [1.0, 1.0]\n"),
+            "m.toml:6:8: obstacle 0: a polygon has no `size` (it takes `points`)"
+        );
+        assert_eq!(
+            with("shape = \"Circle\"\ncenter = [0.0, 1.0]\nradius = 1.0\n"),
+            "m.toml:4:9: obstacle 0: unknown shape `Circle`, expected `rectangle`, `circle` or `polygon` (did you mean `circle`?)"
+        );
+        assert_eq!(
+            with("center = [0.0, 1.0]\nradius = 1.0\n"),
+            "m.toml:3:1: obstacle 0: missing field `shape` (`rectangle`, `circle` or `polygon`)"
+        );
+        // Inline tables work as well as [[obstacles]] headers, with the same messages.
+        let msg = parse(
+            "goal = [1.0, 2.0]\nobstacles = [\n  { shape = \"circle\", center = [2.0, 2.0], radius = 0.1 },\n  { shape = \"circle\", center = [2.0, 2.0], radius = 0.0 },\n]\n",
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(
+            msg,
+            "m.toml:4: obstacle 1: a circle's radius must be positive, not 0"
+        );
+    }
+
+    #[test]
+    fn empty_and_goalless_maps_say_so() {
+        let empty = "m.toml:1:1: the file is empty; a map needs at least `goal = [x, y]` (m)";
+        assert_eq!(parse("").unwrap_err().to_string(), empty);
+        assert_eq!(parse(" \n\n").unwrap_err().to_string(), empty);
+        assert_eq!(
+            parse("# only a comment\n").unwrap_err().to_string(),
+            "m.toml:1:1: missing field `goal`: a map needs `goal = [x, y]` (m)"
+        );
+    }
+
+    #[test]
+    fn the_start_must_be_clear_of_obstacles() {
+        // The Khepera III's nose is 0.074 m ahead of its centre; its sides 0.064 m.
+        let wall = |x: f64, theta: f64| {
+            format!("start = [0.0, 0.0, {theta}]\ngoal = [1.0, 0.0]\n[[obstacles]]\nshape = \"rectangle\"\ncenter = [{x}, 0.0]\nsize = [0.1, 1.0]\n")
+        };
+        let msg = parse(&wall(0.12, 0.0)).unwrap_err().to_string();
+        assert!(
+            msg.starts_with("m.toml:3: obstacle 0: overlaps the robot at its start pose [0, 0, 0]"),
+            "{msg}"
+        );
+        assert!(parse(&wall(0.125, 0.0)).is_ok());
+        // Turned a quarter, the robot's side (0.064 m) faces the wall.
+        assert!(parse(&wall(0.12, core::f64::consts::FRAC_PI_2)).is_ok());
+        let disc = |r: f64| {
+            format!("goal = [1.0, 0.0]\n[[obstacles]]\nshape = \"circle\"\ncenter = [0.0, 0.2]\nradius = {r}\n")
+        };
+        assert!(parse(&disc(0.137)).is_err());
+        assert!(parse(&disc(0.135)).is_ok());
+        let tri = |y: f64| {
+            format!("goal = [1.0, 0.0]\n[[obstacles]]\nshape = \"polygon\"\npoints = [[-1.0, {y}], [1.0, {y}], [0.0, 1.0]]\n")
+        };
+        assert!(parse(&tri(0.06)).is_err());
+        assert!(parse(&tri(0.07)).is_ok());
+        // Enclosing the robot entirely also overlaps it.
+        assert!(parse(&disc(5.0)).is_err());
+    }
+
+    #[test]
+    fn a_goal_inside_an_obstacle_is_a_warning() {
+        let m = parse(SAMPLE).unwrap();
+        assert!(m.warnings().is_empty());
+        let mut inside = m.clone();
+        inside.goal = [1.0, -0.45];
+        let w = inside.warnings();
+        assert_eq!(w.len(), 1);
+        assert!(
+            w[0].starts_with("obstacle 1: the goal [1, -0.45] is inside"),
+            "{}",
+            w[0]
+        );
+        // Just inside the far face of the rotated rectangle (half width 0.05 along its own x).
+        let (s, c) = 0.1f64.sin_cos();
+        inside.goal = [0.8 + 0.049 * c, 0.2 + 0.049 * s];
+        assert_eq!(inside.warnings().len(), 1);
+        inside.goal = [0.8 + 0.051 * c, 0.2 + 0.051 * s];
+        assert!(inside.warnings().is_empty());
+        inside.goal = [2.1, 0.6];
+        assert!(inside.warnings()[0].starts_with("obstacle 2:"));
+    }
+
+    #[test]
+    fn huge_maps_are_refused_with_the_limit() {
+        let mut text = String::from("goal = [1.0, 2.0]\n");
+        for i in 0..=MAX_OBSTACLES {
+            text.push_str(&format!(
+                "[[obstacles]]\nshape = \"circle\"\ncenter = [{}, 10.0]\nradius = 0.1\n",
+                i as f64
+            ));
+        }
+        let msg = parse(&text).unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            format!(
+                "m.toml: the map has {} obstacles, more than the limit of {MAX_OBSTACLES}",
+                MAX_OBSTACLES + 1
+            )
+        );
+        let long = format!("goal = [1.0, 2.0]\n#{}\n", "x".repeat(MAX_MAP_BYTES));
+        let msg = parse(&long).unwrap_err().to_string();
+        assert!(
+            msg.contains("more than the limit of 16777216 bytes (16 MiB)"),
+            "{msg}"
+        );
+        let far = parse("goal = [1e7, 0.0]\n").unwrap_err().to_string();
+        assert_eq!(
+            far,
+            "m.toml:1: goal: must lie within ±1e6 m, not [10000000, 0]"
+        );
+    }
+
+    #[test]
+    fn edit_distance_counts_transpositions_once() {
+        assert_eq!(edit_distance("raduis", "radius"), 1);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("centre", "center"), 1);
+        assert_eq!(edit_distance("circle", "polygon"), 7);
+        assert_eq!(clip("ab€cd", 3), "ab€…");
     }
 }

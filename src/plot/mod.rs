@@ -370,7 +370,10 @@ impl<'a> Plot<'a> {
         }
         // Ticks and labels at the major lines, skipping any that would overlap.
         let mut next_free = f32::NEG_INFINITY;
-        for &(k, x) in xs.iter().filter(|(k, _)| k.rem_euclid(grid.label_every) == 0) {
+        for &(k, x) in xs
+            .iter()
+            .filter(|(k, _)| k.rem_euclid(grid.label_every) == 0)
+        {
             c.hairline(x, b, x, b + 5.0, FRAME, false);
             let label = grid.label(k);
             let lw = text_width(&label, TEXT);
@@ -381,7 +384,10 @@ impl<'a> Plot<'a> {
             }
         }
         let mut next_free = f32::NEG_INFINITY;
-        for &(k, y) in ys.iter().filter(|(k, _)| k.rem_euclid(grid.label_every) == 0) {
+        for &(k, y) in ys
+            .iter()
+            .filter(|(k, _)| k.rem_euclid(grid.label_every) == 0)
+        {
             c.hairline(l - 5.0, y, l, y, FRAME, false);
             let label = truncate(&grid.label(k), 4);
             let lw = text_width(&label, TEXT);

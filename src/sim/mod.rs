@@ -1,6 +1,7 @@
-//! The run loop: a map, a world and a supervisor stepped together until
-//! the robot reaches its goal, collides or runs out of time, with every
-//! step recorded as a [`Sample`] and written out as the trajectory CSV.
+//! The run loop: a map, a world and one supervisor per robot stepped
+//! together until every robot has reached its goal, collided or run out of
+//! time, with every step recorded as a [`Sample`] and written out as the
+//! trajectory CSV.
 
 mod csv;
 mod files;
@@ -9,11 +10,12 @@ pub use csv::{write_trajectory_csv, CSV_FIXED_COLUMNS};
 pub use files::write_atomically;
 
 use crate::controllers::Command;
-use crate::geometry::Pose;
+use crate::geometry::{normalize_angle, Pose};
 use crate::hal::RobotDescription;
 use crate::map::Map;
-use crate::supervisor::{State, Supervisor, SupervisorError};
-use crate::world::{World, WorldError};
+use crate::supervisor::{Headings, State, Supervisor, SupervisorError};
+use crate::world::{SimRobot, World, WorldError};
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// How a run is stepped.
@@ -74,13 +76,15 @@ impl core::fmt::Display for Outcome {
     }
 }
 
-/// The state of the run after one step (step 0 is the start).
+/// The state of one robot after one step (step 0 is the start).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     /// Step number.
     pub step: u64,
     /// Simulated time (s).
     pub t_s: f64,
+    /// Which robot (0 on single-robot maps).
+    pub robot: usize,
     /// The robot's true pose.
     pub pose: Pose,
     /// The supervisor's odometry estimate.
@@ -97,28 +101,69 @@ pub struct Sample {
     pub distances_m: Vec<f64>,
     /// The raw sensor readings.
     pub readings: Vec<u32>,
+    /// Every controller's heading in the supervisor's last loop (robot frame).
+    pub headings: Headings,
 }
 
-/// A finished run.
+/// How one robot's run went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotResult {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The step in which it ended.
+    pub steps: u64,
+    /// Simulated time when it ended (s).
+    pub sim_time_s: f64,
+    /// Length of its true path (m).
+    pub path_length_m: f64,
+    /// The smallest true distance between its body and any other solid (m);
+    /// infinite when there was never anything else.
+    pub min_clearance_m: f64,
+    /// True distance from its final position to its goal (m).
+    pub final_distance_to_goal_m: f64,
+}
+
+/// A finished run. With one robot the top-level figures are that robot's;
+/// with several, see the field docs and `robots`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunResult {
     /// The map's name.
     pub map_name: String,
-    /// How it ended.
+    /// How it ended: with several robots, `goal` when all reached theirs,
+    /// else `collision` if any collided, else `fault` if any faulted, else `timeout`.
     pub outcome: Outcome,
     /// Steps taken (the step that ended the run counts).
     pub steps: u64,
     /// Simulated time (s): `steps × dt`.
     pub sim_time_s: f64,
-    /// Length of the true path (m).
+    /// Length of the true path (m); with several robots, all paths together.
     pub path_length_m: f64,
-    /// The smallest true distance between the robot's body and any solid
-    /// during the run (m); infinite on an empty map.
+    /// The smallest true distance between a robot's body and any other
+    /// solid during the run (m); infinite on an empty map.
     pub min_clearance_m: f64,
-    /// True distance from the robot's final position to the goal (m).
+    /// True distance from the final position to the goal (m); with several
+    /// robots, the largest.
     pub final_distance_to_goal_m: f64,
-    /// Every step, from the start (empty when not recorded).
+    /// Each robot's result, in map order.
+    pub robots: Vec<RobotResult>,
+    /// Every robot's state at every step while it was running, from step 0,
+    /// ordered by step, then robot (empty when not recorded).
     pub samples: Vec<Sample>,
+}
+
+/// One robot's line in a run summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RobotSummary {
+    /// Index in the map.
+    pub robot: usize,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The step it ended in.
+    pub steps: u64,
+    /// Simulated time when it ended (s).
+    pub sim_time_s: f64,
+    /// Length of its path (m).
+    pub path_length_m: f64,
 }
 
 /// The one-line summary of a run, as `sobot run --json` prints it.
@@ -134,18 +179,40 @@ pub struct Summary<'a> {
     pub sim_time_s: f64,
     /// Length of the true path (m).
     pub path_length_m: f64,
+    /// Each robot's outcome, on maps with several robots.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robots: Option<Vec<RobotSummary>>,
 }
 
 impl RunResult {
     /// The summary of this run.
     pub fn summary(&self) -> Summary<'_> {
+        let robots = (self.robots.len() > 1).then(|| {
+            self.robots
+                .iter()
+                .enumerate()
+                .map(|(robot, r)| RobotSummary {
+                    robot,
+                    outcome: r.outcome,
+                    steps: r.steps,
+                    sim_time_s: r.sim_time_s,
+                    path_length_m: r.path_length_m,
+                })
+                .collect()
+        });
         Summary {
             map: &self.map_name,
             outcome: self.outcome,
             steps: self.steps,
             sim_time_s: self.sim_time_s,
             path_length_m: self.path_length_m,
+            robots,
         }
+    }
+
+    /// The samples of one robot, in step order.
+    pub fn samples_of(&self, robot: usize) -> impl Iterator<Item = &Sample> + '_ {
+        self.samples.iter().filter(move |s| s.robot == robot)
     }
 }
 
@@ -160,28 +227,75 @@ pub enum SimError {
     Options(String),
 }
 
-/// One robot on one map, under the classic supervisor.
+/// Where one robot starts and what it heads for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotSpec {
+    /// Its body and sensors.
+    pub description: RobotDescription,
+    /// Start pose (world frame).
+    pub start: Pose,
+    /// Goal (world frame, m).
+    pub goal: [f64; 2],
+}
+
+/// One robot's brain and bookkeeping.
+#[derive(Debug)]
+struct Agent {
+    supervisor: Supervisor,
+    goal: [f64; 2],
+    last_pose: Pose,
+    path_length_m: f64,
+    min_clearance_m: f64,
+    /// Where the clearance was last measured, and a lower bound of it there.
+    clearance_at: (Pose, f64),
+    body_radius_m: f64,
+    command: Command,
+    outcome: Option<(Outcome, u64)>,
+}
+
+/// How far beyond the smallest clearance so far a clearance query looks (m).
+const CLEARANCE_HORIZON_M: f64 = 0.1;
+
+/// Below this many robots a step runs on one thread: rayon's hand-off costs
+/// more than it saves.
+const PARALLEL_FROM: usize = 64;
+
+/// Robots on a map under the classic supervisor, one each.
 #[derive(Debug)]
 pub struct Simulation {
     world: World,
-    supervisor: Supervisor,
+    agents: Vec<Agent>,
     options: RunOptions,
     map_name: String,
     step: u64,
-    path_length_m: f64,
-    min_clearance_m: f64,
-    goal: [f64; 2],
-    command: Command,
-    outcome: Option<Outcome>,
 }
 
 impl Simulation {
-    /// A simulation of `robot` on `map`, at step 0.
+    /// A simulation of `robot` at the map's start, heading for its goal, at step 0.
     ///
     /// # Errors
     /// [`SimError`] when the world cannot be built or the options are not
     /// positive and finite.
     pub fn new(map: &Map, robot: &RobotDescription, options: RunOptions) -> Result<Self, SimError> {
+        let [x, y, theta] = map.start;
+        let spec = RobotSpec {
+            description: robot.clone(),
+            start: Pose::new(x, y, theta),
+            goal: map.goal,
+        };
+        Self::with_robots(map, &[spec], options)
+    }
+
+    /// A simulation of several robots on `map`'s obstacles (the map's own
+    /// start and goal are not used), at step 0.
+    ///
+    /// # Errors
+    /// As [`Simulation::new`].
+    pub fn with_robots(
+        map: &Map,
+        robots: &[RobotSpec],
+        options: RunOptions,
+    ) -> Result<Self, SimError> {
         if !(options.dt_s.is_finite() && options.dt_s > 0.0) {
             return Err(SimError::Options(format!(
                 "dt must be a positive number of seconds, not {}",
@@ -194,112 +308,242 @@ impl Simulation {
                 options.max_time_s
             )));
         }
-        let world = World::from_map(map, robot)?;
-        let [x, y, theta] = map.start;
-        let supervisor = Supervisor::new(robot, Pose::new(x, y, theta), map.goal);
-        let min_clearance_m = world
-            .clearance_below(0, f64::INFINITY)
-            .unwrap_or(f64::INFINITY);
+        if robots.is_empty() {
+            return Err(SimError::Options(
+                "a simulation needs at least one robot".into(),
+            ));
+        }
+        let mut world = World::with_obstacles(&map.obstacles)?;
+        for r in robots {
+            world.add_robot(r.description.clone(), r.start)?;
+        }
+        world.refresh();
+        let agents = robots
+            .iter()
+            .enumerate()
+            .map(|(i, r)| Agent {
+                supervisor: Supervisor::new(&r.description, r.start, r.goal),
+                goal: r.goal,
+                last_pose: r.start,
+                path_length_m: 0.0,
+                min_clearance_m: world
+                    .clearance_below(i, f64::INFINITY)
+                    .unwrap_or(f64::INFINITY),
+                clearance_at: (r.start, f64::NEG_INFINITY),
+                body_radius_m: r.description.body_radius_m(),
+                command: Command::default(),
+                outcome: None,
+            })
+            .collect();
         Ok(Simulation {
             world,
-            supervisor,
+            agents,
             options,
             map_name: map.display_name().to_string(),
             step: 0,
-            path_length_m: 0.0,
-            min_clearance_m,
-            goal: map.goal,
-            command: Command::default(),
-            outcome: None,
         })
     }
 
-    /// Advances one step: world, then supervisor. Returns the outcome once
-    /// the run has ended (and does nothing more after that).
+    /// Advances one step: the world, then every running robot's supervisor.
+    /// Returns the run's outcome once every robot has finished (and does
+    /// nothing more after that).
     pub fn step(&mut self) -> Option<Outcome> {
-        if self.outcome.is_some() {
-            return self.outcome;
+        if self.finished() {
+            return Some(self.outcome());
         }
         let dt = self.options.dt_s;
-        let before = self.world.robots()[0].pose();
-        let collided = self.world.step(dt);
+        self.world.step(dt);
         self.step += 1;
-        let after = self.world.robots()[0].pose();
-        self.path_length_m += (after.position() - before.position()).norm();
-        if let Some(c) = self.world.clearance_below(0, self.min_clearance_m) {
-            self.min_clearance_m = c;
+        let step = self.step;
+
+        // Bookkeeping that reads the world: path length and clearance.
+        let world = &self.world;
+        let track = |(i, agent): (usize, &mut Agent)| {
+            if agent.outcome.is_some() {
+                return;
+            }
+            let robot = &world.robots()[i];
+            agent.path_length_m += (robot.pose().position() - agent.last_pose.position()).norm();
+            agent.last_pose = robot.pose();
+            // The clearance can only have shrunk by as much as the body moved
+            // since it was last measured: skip the query while that cannot
+            // beat the smallest clearance so far.
+            let moved = (robot.pose().position() - agent.clearance_at.0.position()).norm()
+                + agent.body_radius_m
+                    * normalize_angle(robot.pose().theta - agent.clearance_at.0.theta).abs();
+            if agent.clearance_at.1 - moved < agent.min_clearance_m {
+                // Measure a little beyond the record, so the bound lasts a few steps.
+                let horizon = agent.min_clearance_m + CLEARANCE_HORIZON_M;
+                let measured = world.clearance_below(i, horizon);
+                if let Some(c) = measured {
+                    agent.min_clearance_m = agent.min_clearance_m.min(c);
+                }
+                agent.clearance_at = (robot.pose(), measured.unwrap_or(horizon));
+            }
+            if robot.collided() {
+                agent.outcome = Some((Outcome::Collision, step));
+            }
+        };
+        if self.agents.len() >= PARALLEL_FROM {
+            self.agents.par_iter_mut().enumerate().for_each(track);
+        } else {
+            self.agents.iter_mut().enumerate().for_each(track);
         }
-        if collided {
-            self.outcome = Some(Outcome::Collision);
-        } else if let Some(robot) = self.world.robot_mut(0) {
-            match self.supervisor.control_loop(robot, dt) {
+
+        // Every running robot's control loop, through the HAL.
+        let think = |(agent, robot): (&mut Agent, &mut SimRobot)| {
+            if agent.outcome.is_some() {
+                return;
+            }
+            match agent.supervisor.control_loop(robot, dt) {
                 Ok(report) => {
                     if report.wheel_rates_rad_s.is_some() {
-                        self.command = report.command;
+                        agent.command = report.command;
                     }
                     if report.state == State::AtGoal {
-                        self.outcome = Some(Outcome::Goal);
+                        agent.outcome = Some((Outcome::Goal, step));
                     }
                 }
                 Err(SupervisorError::NonFiniteCommand(_)) | Err(SupervisorError::Hardware(_)) => {
-                    self.outcome = Some(Outcome::Fault);
+                    agent.outcome = Some((Outcome::Fault, step));
                 }
             }
+        };
+        let robots = self.world.robots_mut();
+        if self.agents.len() >= PARALLEL_FROM {
+            self.agents
+                .par_iter_mut()
+                .zip(robots.par_iter_mut())
+                .for_each(think);
+        } else {
+            self.agents
+                .iter_mut()
+                .zip(robots.iter_mut())
+                .for_each(think);
         }
-        if self.outcome.is_none() && self.step >= self.options.max_steps() {
-            self.outcome = Some(Outcome::Timeout);
+
+        // A robot that is done stays where it is, as an obstacle for the others.
+        let timed_out = self.step >= self.options.max_steps();
+        for (i, agent) in self.agents.iter_mut().enumerate() {
+            if agent.outcome.is_none() && timed_out {
+                agent.outcome = Some((Outcome::Timeout, step));
+            }
+            if agent.outcome.is_some() {
+                self.world.park(i);
+            }
         }
-        self.outcome
+        self.finished().then(|| self.outcome())
     }
 
-    /// The state of the run now.
-    pub fn sample(&self) -> Sample {
-        let robot = &self.world.robots()[0];
-        let readings = robot.readings().to_vec();
+    fn finished(&self) -> bool {
+        self.agents.iter().all(|a| a.outcome.is_some())
+    }
+
+    /// The run's outcome so far (see [`RunResult::outcome`]); `timeout`
+    /// while robots are still running.
+    fn outcome(&self) -> Outcome {
+        let has = |o: Outcome| {
+            self.agents
+                .iter()
+                .any(|a| a.outcome.map(|x| x.0) == Some(o))
+        };
+        if self
+            .agents
+            .iter()
+            .all(|a| a.outcome.map(|x| x.0) == Some(Outcome::Goal))
+        {
+            Outcome::Goal
+        } else if has(Outcome::Collision) {
+            Outcome::Collision
+        } else if has(Outcome::Fault) {
+            Outcome::Fault
+        } else {
+            Outcome::Timeout
+        }
+    }
+
+    /// Robot `robot`'s state now.
+    ///
+    /// # Panics
+    /// When there is no such robot.
+    pub fn sample(&self, robot: usize) -> Sample {
+        let r = &self.world.robots()[robot];
+        let agent = &self.agents[robot];
+        let readings = r.readings().to_vec();
         let distances_m = readings
             .iter()
-            .zip(&robot.description().sensors)
-            .map(|(&r, s)| s.response.distance(r))
+            .zip(&r.description().sensors)
+            .map(|(&reading, s)| s.response.distance(reading))
             .collect();
         Sample {
             step: self.step,
             t_s: step_time(self.step, self.options.dt_s),
-            pose: robot.pose(),
-            estimated: self.supervisor.estimated_pose(),
-            state: self.supervisor.state(),
-            command: self.command,
-            wheel_rates_rad_s: robot.wheel_rates_rad_s(),
-            ticks: robot.ticks(),
+            robot,
+            pose: r.pose(),
+            estimated: agent.supervisor.estimated_pose(),
+            state: agent.supervisor.state(),
+            command: agent.command,
+            wheel_rates_rad_s: r.wheel_rates_rad_s(),
+            ticks: r.ticks(),
             distances_m,
             readings,
+            headings: *agent.supervisor.headings(),
         }
     }
 
-    /// Steps until the run ends. With `record`, every step's [`Sample`]
-    /// (from step 0) is kept in the result.
+    /// Steps until every robot has finished. With `record`, every running
+    /// robot's [`Sample`] at every step (from step 0) is kept in the result.
     pub fn run(mut self, record: bool) -> RunResult {
         let mut samples = Vec::new();
+        let mut running: Vec<usize> = (0..self.agents.len()).collect();
         if record {
-            samples.push(self.sample());
+            samples.extend(running.iter().map(|&i| self.sample(i)));
         }
         let outcome = loop {
             let outcome = self.step();
             if record {
-                samples.push(self.sample());
+                // A robot's last sample is the step it finished in.
+                samples.extend(running.iter().map(|&i| self.sample(i)));
+                running.retain(|&i| self.agents[i].outcome.is_none());
             }
             if let Some(outcome) = outcome {
                 break outcome;
             }
         };
-        let end = self.world.robots()[0].pose();
+        let dt = self.options.dt_s;
+        let robots: Vec<RobotResult> = self
+            .agents
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let (outcome, steps) = a.outcome.unwrap_or((Outcome::Timeout, self.step));
+                let end = self.world.robots()[i].pose();
+                RobotResult {
+                    outcome,
+                    steps,
+                    sim_time_s: step_time(steps, dt),
+                    path_length_m: a.path_length_m,
+                    min_clearance_m: a.min_clearance_m,
+                    final_distance_to_goal_m: (end.position() - nalgebra::Vector2::from(a.goal))
+                        .norm(),
+                }
+            })
+            .collect();
         RunResult {
-            final_distance_to_goal_m: (end.position() - nalgebra::Vector2::from(self.goal)).norm(),
-            min_clearance_m: self.min_clearance_m,
             map_name: self.map_name,
             outcome,
             steps: self.step,
-            sim_time_s: step_time(self.step, self.options.dt_s),
-            path_length_m: self.path_length_m,
+            sim_time_s: step_time(self.step, dt),
+            path_length_m: robots.iter().map(|r| r.path_length_m).sum(),
+            min_clearance_m: robots
+                .iter()
+                .map(|r| r.min_clearance_m)
+                .fold(f64::INFINITY, f64::min),
+            final_distance_to_goal_m: robots
+                .iter()
+                .map(|r| r.final_distance_to_goal_m)
+                .fold(0.0, f64::max),
+            robots,
             samples,
         }
     }
@@ -309,9 +553,9 @@ impl Simulation {
         &self.world
     }
 
-    /// The robot's supervisor.
-    pub fn supervisor(&self) -> &Supervisor {
-        &self.supervisor
+    /// Robot `robot`'s supervisor.
+    pub fn supervisor(&self, robot: usize) -> Option<&Supervisor> {
+        self.agents.get(robot).map(|a| &a.supervisor)
     }
 
     /// Steps taken so far.

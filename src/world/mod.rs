@@ -22,12 +22,13 @@ pub use robot::SimRobot;
 use crate::geometry::Pose;
 use crate::hal::RobotDescription;
 use crate::map::{Map, Obstacle};
-use parry2d_f64::bounding_volume::BoundingVolume;
+use parry2d_f64::bounding_volume::{Aabb, BoundingVolume};
 use rapier2d_f64::prelude::{
-    ActiveCollisionTypes, BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet,
-    CollisionPipeline, IslandManager, NarrowPhase, QueryFilter, Ray, RigidBodyBuilder,
+    ActiveCollisionTypes, BroadPhaseBvh, BroadPhasePairEvent, Collider, ColliderBuilder,
+    ColliderHandle, ColliderSet, IntegrationParameters, NarrowPhase, QueryFilter, RigidBodyBuilder,
     RigidBodySet, Vector,
 };
+use rayon::prelude::*;
 
 /// Why a world could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -54,10 +55,16 @@ pub enum WorldError {
 pub struct World {
     bodies: RigidBodySet,
     colliders: ColliderSet,
-    broad_phase: BroadPhaseBvh,
+    /// Rapier's broad phase for the fixed obstacles: built once.
+    obstacle_index: BroadPhaseBvh,
+    /// Rapier's broad phase for the robots: refitted as they move.
+    robot_index: BroadPhaseBvh,
     narrow_phase: NarrowPhase,
-    islands: IslandManager,
-    pipeline: CollisionPipeline,
+    /// Colliders the broad phase has to (re)index at the next update:
+    /// new ones, and every robot that moved.
+    changed_obstacles: Vec<ColliderHandle>,
+    changed_robots: Vec<ColliderHandle>,
+    pair_events: Vec<BroadPhasePairEvent>,
     robots: Vec<SimRobot>,
     obstacles: Vec<ColliderHandle>,
     time_s: f64,
@@ -85,10 +92,12 @@ impl World {
         World {
             bodies: RigidBodySet::new(),
             colliders: ColliderSet::new(),
-            broad_phase: BroadPhaseBvh::new(),
+            obstacle_index: BroadPhaseBvh::new(),
+            robot_index: BroadPhaseBvh::new(),
             narrow_phase: NarrowPhase::new(),
-            islands: IslandManager::new(),
-            pipeline: CollisionPipeline::new(),
+            changed_obstacles: Vec::new(),
+            changed_robots: Vec::new(),
+            pair_events: Vec::new(),
             robots: Vec::new(),
             obstacles: Vec::new(),
             time_s: 0.0,
@@ -101,15 +110,24 @@ impl World {
     /// # Errors
     /// [`WorldError`] for an obstacle or robot rapier cannot represent.
     pub fn from_map(map: &Map, robot: &RobotDescription) -> Result<Self, WorldError> {
+        let mut world = World::with_obstacles(&map.obstacles)?;
+        let [x, y, theta] = map.start;
+        world.add_robot(robot.clone(), Pose::new(x, y, theta))?;
+        world.refresh();
+        Ok(world)
+    }
+
+    /// A world of these obstacles and no robots.
+    ///
+    /// # Errors
+    /// [`WorldError::Obstacle`] for an obstacle rapier cannot represent.
+    pub fn with_obstacles(obstacles: &[Obstacle]) -> Result<Self, WorldError> {
         let mut world = World::new();
-        for (index, o) in map.obstacles.iter().enumerate() {
+        for (index, o) in obstacles.iter().enumerate() {
             world
                 .add_obstacle(o)
                 .map_err(|message| WorldError::Obstacle { index, message })?;
         }
-        let [x, y, theta] = map.start;
-        world.add_robot(robot.clone(), Pose::new(x, y, theta))?;
-        world.refresh();
         Ok(world)
     }
 
@@ -119,7 +137,9 @@ impl World {
     /// A message when the shape is degenerate.
     pub fn add_obstacle(&mut self, obstacle: &Obstacle) -> Result<(), String> {
         let collider = obstacles::collider(obstacle)?;
-        self.obstacles.push(self.colliders.insert(collider));
+        let handle = self.colliders.insert(collider);
+        self.obstacles.push(handle);
+        self.changed_obstacles.push(handle);
         Ok(())
     }
 
@@ -158,6 +178,7 @@ impl World {
             body,
             &mut self.bodies,
         );
+        self.changed_robots.push(collider);
         let n = description.sensors.len();
         let readings = description
             .sensors
@@ -172,7 +193,10 @@ impl World {
             ticks: [0; 2],
             readings,
             sensed_m: vec![None; n],
+            rays: Vec::with_capacity(n),
+            nearby: Vec::new(),
             collided: false,
+            parked: false,
             body,
             collider,
         });
@@ -182,6 +206,7 @@ impl World {
     /// Runs collision detection and reads every sensor without moving
     /// anything (after building or editing the world).
     pub fn refresh(&mut self) {
+        self.update_broad_phase();
         self.detect_collisions();
         self.update_sensors();
     }
@@ -189,109 +214,168 @@ impl World {
     /// Advances the world by `dt_s` seconds. Returns whether any robot
     /// collided in this step.
     pub fn step(&mut self, dt_s: f64) -> bool {
-        for robot in self.robots.iter_mut().filter(|r| !r.collided) {
+        for robot in self.robots.iter_mut().filter(|r| r.moving()) {
             robot.drive(dt_s);
             if let Some(body) = self.bodies.get_mut(robot.body) {
                 body.set_position(to_rapier(robot.pose), true);
             }
+            self.changed_robots.push(robot.collider);
         }
+        self.update_broad_phase();
         let collided = self.detect_collisions();
         self.update_sensors();
         self.time_s += dt_s;
         collided
     }
 
-    /// Runs rapier's collision pipeline and marks every robot that now
-    /// overlaps a solid. Returns whether one did for the first time.
-    fn detect_collisions(&mut self) -> bool {
-        self.pipeline.step(
-            0.0,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &(),
-            &(),
-        );
-        let mut any = false;
-        for robot in self.robots.iter_mut().filter(|r| !r.collided) {
-            if self
-                .narrow_phase
-                .intersection_pairs_with(robot.collider)
-                .any(|(_, _, intersecting)| intersecting)
-            {
-                robot.collided = true;
-                any = true;
+    /// Moves the robots' colliders with their bodies and re-indexes what
+    /// changed in rapier's broad-phase BVHs, which every query then sees.
+    /// (Rapier's `CollisionPipeline` would do this in one BVH of every
+    /// collider and also maintain a narrow-phase graph of every pair; with
+    /// the static obstacles in a BVH of their own, a step refits only the
+    /// robots' tree, and the dispatcher is asked about the few pairs that
+    /// matter, without allocating per step.)
+    fn update_broad_phase(&mut self) {
+        self.bodies
+            .propagate_modified_body_positions_to_colliders(&mut self.colliders);
+        let params = IntegrationParameters {
+            normalized_prediction_distance: 0.0,
+            dt: 0.0,
+            ..IntegrationParameters::default()
+        };
+        for (index, changed) in [
+            (&mut self.obstacle_index, &mut self.changed_obstacles),
+            (&mut self.robot_index, &mut self.changed_robots),
+        ] {
+            if changed.is_empty() {
+                continue;
             }
+            self.pair_events.clear();
+            index.update(
+                &params,
+                &self.colliders,
+                &self.bodies,
+                changed,
+                &[],
+                &mut self.pair_events,
+            );
+            changed.clear();
         }
-        any
     }
 
-    /// Casts every sensor ray of every robot that has not collided.
-    fn update_sensors(&mut self) {
-        for robot in self.robots.iter_mut().filter(|r| !r.collided) {
-            let query = self.broad_phase.as_query_pipeline(
-                self.narrow_phase.query_dispatcher(),
-                &self.bodies,
-                &self.colliders,
-                QueryFilter::default().exclude_collider(robot.collider),
-            );
-            for (i, sensor) in robot.description.sensors.iter().enumerate() {
-                let range = sensor.response.max_range_m();
-                let mount =
-                    robot
-                        .pose
-                        .compose(&Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad));
-                let tip = mount.transform_point(nalgebra::Vector2::new(range, 0.0));
-                // The ray spans the beam, so the time of impact is the
-                // fraction of the range, as the reference's segment test.
-                let ray = Ray::new(
-                    Vector::new(mount.x, mount.y),
-                    Vector::new(tip.x - mount.x, tip.y - mount.y),
-                );
-                let hit = query.cast_ray(&ray, 1.0, true).map(|(_, toi)| range * toi);
-                robot.sensed_m[i] = hit;
-                robot.readings[i] = sensor.response.reading(hit);
+    /// The indexed solids, borrowed for queries.
+    fn scene(&self) -> Scene<'_> {
+        Scene {
+            indexes: [&self.obstacle_index, &self.robot_index],
+            narrow_phase: &self.narrow_phase,
+            bodies: &self.bodies,
+            colliders: &self.colliders,
+        }
+    }
+
+    /// Marks every moving robot whose body now overlaps another solid,
+    /// with rapier's narrow-phase intersection test on the solids the
+    /// broad phase finds around it. Returns whether one did.
+    fn detect_collisions(&mut self) -> bool {
+        let scene = Scene {
+            indexes: [&self.obstacle_index, &self.robot_index],
+            narrow_phase: &self.narrow_phase,
+            bodies: &self.bodies,
+            colliders: &self.colliders,
+        };
+        let check = |robot: &mut SimRobot| {
+            if !robot.moving() {
+                return false;
             }
+            let hit = scene.collides(robot.collider);
+            robot.collided |= hit;
+            hit
+        };
+        if self.robots.len() >= PARALLEL_FROM {
+            self.robots
+                .par_iter_mut()
+                .map(check)
+                .reduce(|| false, |a, b| a | b)
+        } else {
+            self.robots.iter_mut().map(check).fold(false, |a, b| a | b)
+        }
+    }
+
+    /// Casts every sensor ray of every robot still moving. One broad-phase
+    /// query of the box around a robot's beams finds the few colliders
+    /// they can reach; each ray is then cast against those alone.
+    fn update_sensors(&mut self) {
+        let scene = Scene {
+            indexes: [&self.obstacle_index, &self.robot_index],
+            narrow_phase: &self.narrow_phase,
+            bodies: &self.bodies,
+            colliders: &self.colliders,
+        };
+        let sense = |robot: &mut SimRobot| {
+            if robot.moving() {
+                robot.sense(&scene);
+            }
+        };
+        if self.robots.len() >= PARALLEL_FROM {
+            self.robots.par_iter_mut().for_each(sense);
+        } else {
+            self.robots.iter_mut().for_each(sense);
         }
     }
 
     /// The true distance between robot `index`'s body and the nearest
     /// other solid (obstacle or robot), if it is below `below_m`; `None`
     /// when nothing is that close (or the robot does not exist). Cheap when
-    /// `below_m` is small: only solids in the body's box grown by
-    /// `below_m` are measured.
+    /// `below_m` is small: only solids whose boxes come that close are
+    /// measured.
     pub fn clearance_below(&self, index: usize, below_m: f64) -> Option<f64> {
         let robot = self.robots.get(index)?;
         let own = self.colliders.get(robot.collider)?;
-        let reach = if below_m.is_finite() { below_m } else { 1e12 };
-        let aabb = own.compute_aabb().loosened(reach.max(0.0));
-        let query = self.broad_phase.as_query_pipeline(
-            self.narrow_phase.query_dispatcher(),
-            &self.bodies,
-            &self.colliders,
-            QueryFilter::default().exclude_collider(robot.collider),
-        );
-        query
-            .intersect_aabb_conservative(aabb)
-            .filter_map(|(_, other)| {
-                parry2d_f64::query::distance(
+        let own_aabb = own.compute_aabb();
+        let reach = if below_m.is_finite() {
+            below_m.max(0.0)
+        } else {
+            1e12
+        };
+        let mut best = below_m;
+        let mut found = None;
+        self.scene()
+            .near(own_aabb.loosened(reach), robot.collider, |_, other| {
+                // The gap between the boxes bounds the gap between the shapes from below.
+                if aabb_gap(&own_aabb, &other.compute_aabb()) >= best {
+                    return;
+                }
+                if let Ok(d) = parry2d_f64::query::distance(
                     own.position(),
                     own.shape(),
                     other.position(),
                     other.shape(),
-                )
-                .ok()
-            })
-            .map(|d| d.distance)
-            .filter(|&d| d < below_m)
-            .min_by(f64::total_cmp)
+                ) {
+                    if d.distance < best {
+                        best = d.distance;
+                        found = Some(d.distance);
+                    }
+                }
+            });
+        found
     }
 
     /// The robots, in the order they were added.
     pub fn robots(&self) -> &[SimRobot] {
         &self.robots
+    }
+
+    /// Every robot, to drive through the HAL.
+    pub fn robots_mut(&mut self) -> &mut [SimRobot] {
+        &mut self.robots
+    }
+
+    /// Stops robot `index` for good: it no longer moves or senses, and
+    /// stays a solid for the others (a robot at its goal, or timed out).
+    pub fn park(&mut self, index: usize) {
+        if let Some(r) = self.robots.get_mut(index) {
+            r.parked = true;
+        }
     }
 
     /// One robot, to drive through the HAL.
@@ -309,6 +393,72 @@ impl World {
         self.obstacles.len()
     }
 }
+
+/// The world's solids as queries see them: both broad-phase BVHs.
+pub(crate) struct Scene<'a> {
+    indexes: [&'a BroadPhaseBvh; 2],
+    narrow_phase: &'a NarrowPhase,
+    bodies: &'a RigidBodySet,
+    colliders: &'a ColliderSet,
+}
+
+impl Scene<'_> {
+    /// Calls `f` with every collider but `exclude` whose (slightly
+    /// fattened) box in the broad phase touches `aabb`.
+    pub(crate) fn near(
+        &self,
+        aabb: Aabb,
+        exclude: ColliderHandle,
+        mut f: impl FnMut(ColliderHandle, &Collider),
+    ) {
+        for index in self.indexes {
+            let query = index.as_query_pipeline(
+                self.narrow_phase.query_dispatcher(),
+                self.bodies,
+                self.colliders,
+                QueryFilter::default().exclude_collider(exclude),
+            );
+            for (h, c) in query.intersect_aabb_conservative(aabb) {
+                f(h, c);
+            }
+        }
+    }
+
+    /// Whether collider `own` overlaps any other solid: exactly the test
+    /// rapier's narrow phase runs for a sensor pair, on the candidates the
+    /// broad phase finds.
+    pub(crate) fn collides(&self, own: ColliderHandle) -> bool {
+        let Some(me) = self.colliders.get(own) else {
+            return false;
+        };
+        let dispatcher = self.narrow_phase.query_dispatcher();
+        let mut hit = false;
+        self.near(me.compute_aabb(), own, |_, other| {
+            if !hit {
+                let relative = me.position().inv_mul(other.position());
+                hit = dispatcher
+                    .intersection_test(&relative, me.shape(), other.shape())
+                    .is_ok_and(|h| h.intersecting);
+            }
+        });
+        hit
+    }
+
+    /// The colliders, for shape queries.
+    pub(crate) fn colliders(&self) -> &ColliderSet {
+        self.colliders
+    }
+}
+
+/// The distance between two boxes (0 when they overlap).
+fn aabb_gap(a: &Aabb, b: &Aabb) -> f64 {
+    let dx = (b.mins.x - a.maxs.x).max(a.mins.x - b.maxs.x).max(0.0);
+    let dy = (b.mins.y - a.maxs.y).max(a.mins.y - b.maxs.y).max(0.0);
+    dx.hypot(dy)
+}
+
+/// Below this many robots, sensing runs on one thread.
+const PARALLEL_FROM: usize = 64;
 
 fn to_rapier(p: Pose) -> rapier2d_f64::prelude::Pose {
     rapier2d_f64::prelude::Pose::new(Vector::new(p.x, p.y), p.theta)

@@ -1,9 +1,11 @@
 //! A simulated robot's physical state, and its HAL implementation.
 
+use super::Scene;
 use crate::geometry::Pose;
 use crate::hal::{ErrorType, ProximitySensors, RobotDescription, WheelDrive, WheelEncoders};
 use core::convert::Infallible;
-use rapier2d_f64::prelude::{ColliderHandle, RigidBodyHandle};
+use parry2d_f64::bounding_volume::Aabb;
+use rapier2d_f64::prelude::{Collider, ColliderHandle, Ray, RigidBodyHandle, Vector};
 
 /// One simulated robot: its true pose, wheels, encoders and sensor
 /// readings. It implements the HAL traits, so a supervisor drives it
@@ -18,6 +20,11 @@ pub struct SimRobot {
     pub(crate) readings: Vec<u32>,
     pub(crate) sensed_m: Vec<Option<f64>>,
     pub(crate) collided: bool,
+    pub(crate) parked: bool,
+    /// Scratch: this step's sensor rays (kept to avoid allocating per step).
+    pub(crate) rays: Vec<Ray>,
+    /// Scratch: the colliders near the beams.
+    pub(crate) nearby: Vec<ColliderHandle>,
     pub(crate) body: RigidBodyHandle,
     pub(crate) collider: ColliderHandle,
 }
@@ -56,6 +63,53 @@ impl SimRobot {
     /// Whether the robot has touched an obstacle or another robot.
     pub fn collided(&self) -> bool {
         self.collided
+    }
+
+    /// Whether the robot still moves and senses (not collided, not parked).
+    pub fn moving(&self) -> bool {
+        !self.collided && !self.parked
+    }
+
+    /// Updates every sensor reading by casting its ray against the
+    /// colliders `query` finds around the beams. Each ray spans its beam,
+    /// so the time of impact is the fraction of the range, as the
+    /// reference's segment test.
+    pub(crate) fn sense(&mut self, scene: &Scene<'_>) {
+        self.rays.clear();
+        let (mut lo, mut hi) = (
+            Vector::splat(f64::INFINITY),
+            Vector::splat(f64::NEG_INFINITY),
+        );
+        // The robot's rotation once, not once per sensor (same bits as `Pose::compose`).
+        let (s, c) = (self.pose.theta.sin(), self.pose.theta.cos());
+        for sensor in &self.description.sensors {
+            let mount = Pose::new(
+                c * sensor.x_m - s * sensor.y_m + self.pose.x,
+                s * sensor.x_m + c * sensor.y_m + self.pose.y,
+                self.pose.theta + sensor.heading_rad,
+            );
+            let tip =
+                mount.transform_point(nalgebra::Vector2::new(sensor.response.max_range_m(), 0.0));
+            let (origin, end) = (Vector::new(mount.x, mount.y), Vector::new(tip.x, tip.y));
+            lo = lo.min(origin).min(end);
+            hi = hi.max(origin).max(end);
+            self.rays.push(Ray::new(origin, end - origin));
+        }
+        self.nearby.clear();
+        let nearby = &mut self.nearby;
+        scene.near(Aabb::new(lo, hi), self.collider, |h, _| nearby.push(h));
+        let colliders = scene.colliders();
+        for (i, (sensor, ray)) in self.description.sensors.iter().zip(&self.rays).enumerate() {
+            let toi = self
+                .nearby
+                .iter()
+                .filter_map(|&h| colliders.get(h))
+                .filter_map(|c: &Collider| c.shape().cast_ray(c.position(), ray, 1.0, true))
+                .min_by(f64::total_cmp);
+            let hit = toi.map(|t| sensor.response.max_range_m() * t);
+            self.sensed_m[i] = hit;
+            self.readings[i] = sensor.response.reading(hit);
+        }
     }
 
     /// Moves the robot for `dt_s` seconds at its wheel rates and advances
