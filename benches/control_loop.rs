@@ -1,4 +1,6 @@
-//! Control-loop and world-step throughput.
+//! One supervisor control loop (sensor distances, odometry, every
+//! controller's heading, the state machine, the active controller) with
+//! fixed sensor and encoder inputs, in open space and with an obstacle ahead.
 //!
 //! `cargo bench --bench control_loop`
 
@@ -6,8 +8,6 @@ use core::convert::Infallible;
 use criterion::{criterion_group, criterion_main, Criterion};
 use sobot::geometry::Pose;
 use sobot::hal::{ErrorType, ProximitySensors, RobotDescription, WheelDrive, WheelEncoders};
-use sobot::map::Map;
-use sobot::sim::{RunOptions, Simulation};
 use sobot::supervisor::Supervisor;
 use std::hint::black_box;
 
@@ -61,27 +61,5 @@ fn control_loop(c: &mut Criterion) {
     group.finish();
 }
 
-fn world_step(c: &mut Criterion) {
-    let map_path = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/seed_0000.toml");
-    let map = Map::load(map_path).expect("seed_0000 loads");
-    let spec = RobotDescription::khepera_iii();
-    let options = RunOptions {
-        max_time_s: 1e9,
-        ..RunOptions::default()
-    };
-    c.bench_function("world_step/seed_0000", |b| {
-        b.iter_batched_ref(
-            || Simulation::new(&map, &spec, options).expect("world builds"),
-            |sim| {
-                // 100 steps of the real run from the start (world + supervisor).
-                for _ in 0..100 {
-                    black_box(sim.step());
-                }
-            },
-            criterion::BatchSize::LargeInput,
-        )
-    });
-}
-
-criterion_group!(benches, control_loop, world_step);
+criterion_group!(benches, control_loop);
 criterion_main!(benches);

@@ -6,7 +6,9 @@
 //! Needs no simulator: the supervisor is the brain alone.
 
 use sobot::geometry::Pose;
-use sobot::hal::{ErrorType, ProximitySensors, RobotDescription, WheelDrive, WheelEncoders};
+use sobot::hal::{
+    ErrorType, ProximitySensors, RobotDescription, SensorResponse, WheelDrive, WheelEncoders,
+};
 use sobot::supervisor::{State, Supervisor, SupervisorError};
 
 const DT: f64 = 0.05;
@@ -26,7 +28,8 @@ enum BusError {
 struct Script {
     sensors_fail_at: Option<u32>,
     encoders_fail_at: Option<u32>,
-    drive_fails_at: Option<u32>,
+    /// The loop on which drive commands fail, and how many of them.
+    drive_fails_at: Option<(u32, u32)>,
     /// The readings on a given loop (0-based).
     readings: Box<dyn Fn(u32) -> [u32; 9]>,
 }
@@ -120,11 +123,14 @@ impl WheelEncoders for FaultBot {
 impl WheelDrive for FaultBot {
     fn set_wheel_drive_rates(&mut self, left: f64, right: f64) -> Result<(), BusError> {
         self.sent.push((left, right));
-        if self.script.drive_fails_at == Some(self.loop_no) {
-            // The command never reached the motors: they keep the old rates.
-            return Err(BusError::Drive {
-                at_loop: self.loop_no,
-            });
+        if let Some((at, count)) = &mut self.script.drive_fails_at {
+            if *at == self.loop_no && *count > 0 {
+                *count -= 1;
+                // The command never reached the motors: they keep the old rates.
+                return Err(BusError::Drive {
+                    at_loop: self.loop_no,
+                });
+            }
         }
         self.rates = [left, right];
         Ok(())
@@ -246,15 +252,15 @@ fn after_a_hardware_error_the_supervisor_carries_on_when_the_bus_recovers() {
         .is_some_and(|(l, r)| l > 0.0 && r > 0.0 && l.is_finite() && r.is_finite()));
 }
 
-/// A drive command that fails leaves the motors on their old rates. The
-/// supervisor reports the error; it should then try once more to stop
-/// them, so that the last command it sent is a stop, as after any other
-/// hardware error.
+/// A drive command that fails may or may not have reached the motors. The
+/// supervisor reports the error and then asks once more for a stop, so
+/// that the last command it sent is a stop, as after any other hardware
+/// error.
 #[test]
-#[ignore = "supervisor gap: after a failed set_wheel_drive_rates it does not retry a stop (src/supervisor/mod.rs, control_loop); see RELIABILITY.md"]
 fn a_failed_drive_command_is_reported_and_followed_by_a_stop() {
+    // The bus drops one command: the stop that follows gets through.
     let mut bot = FaultBot::new(Script {
-        drive_fails_at: Some(6),
+        drive_fails_at: Some((6, 1)),
         ..Script::healthy()
     });
     let (at, err) = run_until_error(&mut bot, 20).expect("the failure is reported");
@@ -267,14 +273,12 @@ fn a_failed_drive_command_is_reported_and_followed_by_a_stop() {
         Some((0.0, 0.0)),
         "the supervisor tries to stop the wheels after the failure"
     );
-}
+    assert_eq!(bot.rates, [0.0, 0.0]);
 
-/// What the supervisor does today when the drive fails: it reports the
-/// error, and the motors keep the rates of the loop before.
-#[test]
-fn a_failed_drive_command_is_reported() {
+    // The bus is down for the whole loop: the stop fails too. The supervisor
+    // tried, and reports the first error; the motors keep the old rates.
     let mut bot = FaultBot::new(Script {
-        drive_fails_at: Some(6),
+        drive_fails_at: Some((6, 2)),
         ..Script::healthy()
     });
     let (at, err) = run_until_error(&mut bot, 20).expect("the failure is reported");
@@ -282,17 +286,17 @@ fn a_failed_drive_command_is_reported() {
         (at, err),
         (6, SupervisorError::Hardware(BusError::Drive { at_loop: 6 }))
     );
-    let (l, r) = bot.last_sent().unwrap();
-    assert!(l.is_finite() && r.is_finite() && l.abs() <= max_rate(&bot.spec) + 1e-9);
+    assert_eq!(bot.last_sent(), Some((0.0, 0.0)));
+    assert_eq!(bot.rates.map(|r| r > 0.0), [true, true]);
 }
 
-/// A reading of 0 is below the Khepera III's floor of 18: the IR response
-/// turns it into a distance of +inf, and the obstacle point into infinite
-/// or NaN coordinates. With something touching the front (so that the
-/// supervisor avoids obstacles) and zeros on the sides, the avoidance
-/// heading is NaN: the supervisor must stop the wheels and say why.
+/// A reading of 0 is below the Khepera III's floor of 18: the IR curve
+/// would turn it into a distance of +inf. With something touching the
+/// front (so that the supervisor would avoid obstacles, whose heading would
+/// then be NaN), the supervisor must refuse the reading, stop the wheels
+/// and say which sensor.
 #[test]
-fn non_finite_distances_while_avoiding_are_a_non_finite_command_and_a_stop() {
+fn an_impossible_reading_while_avoiding_is_a_fault_and_a_stop() {
     let mut bot = FaultBot::new(Script {
         readings: Box::new(|n| {
             if n < 4 {
@@ -305,29 +309,84 @@ fn non_finite_distances_while_avoiding_are_a_non_finite_command_and_a_stop() {
         ..Script::healthy()
     });
     let (at, err) = run_until_error(&mut bot, 20).expect("the fault is reported");
-    assert_eq!(at, 4);
+    assert_eq!(
+        (at, err),
+        (
+            4,
+            SupervisorError::ImplausibleReading {
+                sensor: 0,
+                reading: 0
+            }
+        )
+    );
+    assert_eq!(bot.last_sent(), Some((0.0, 0.0)));
+    assert_eq!(bot.rates, [0.0, 0.0]);
+}
+
+/// Zero readings on every sensor while going to the goal: every distance
+/// would be +inf, nothing "detected", and go-to-goal would drive on blind.
+/// The supervisor must call it a fault.
+#[test]
+fn impossible_readings_while_going_to_the_goal_are_a_fault() {
+    for bad in [0, 17, 3961, u32::MAX] {
+        let mut bot = FaultBot::new(Script {
+            readings: Box::new(move |n| {
+                let mut r = [NOTHING; 9];
+                if n >= 4 {
+                    r[6] = bad;
+                }
+                r
+            }),
+            ..Script::healthy()
+        });
+        let (at, err) = run_until_error(&mut bot, 20).expect("the fault is reported");
+        assert_eq!(
+            (at, err),
+            (
+                4,
+                SupervisorError::ImplausibleReading {
+                    sensor: 6,
+                    reading: bad
+                }
+            )
+        );
+        assert_eq!(bot.last_sent(), Some((0.0, 0.0)), "reading {bad}");
+    }
+}
+
+/// Plausible readings that a sensor's own curve turns into +inf (a decay so
+/// weak that `ln(18/3960) / decay` overflows): with something touching
+/// ahead, the avoidance heading is NaN. The supervisor must not drive on
+/// it: `NonFiniteCommand`, and a stop.
+#[test]
+fn non_finite_distances_from_the_curve_are_a_non_finite_command_and_a_stop() {
+    let mut bot = FaultBot::new(Script {
+        readings: Box::new(|n| {
+            if n < 2 {
+                [NOTHING; 9]
+            } else {
+                [
+                    NOTHING, NOTHING, NOTHING, TOUCHING, TOUCHING, NOTHING, NOTHING, NOTHING,
+                    NOTHING,
+                ]
+            }
+        }),
+        ..Script::healthy()
+    });
+    for s in &mut bot.spec.sensors {
+        if let SensorResponse::Infrared(ir) = &mut s.response {
+            ir.decay_per_m = 1e-308;
+        }
+    }
+    assert!(bot.spec.sensors[0].response.distance(NOTHING).is_infinite());
+    let (at, err) = run_until_error(&mut bot, 20).expect("the fault is reported");
+    assert_eq!(at, 2);
     let SupervisorError::NonFiniteCommand(c) = err else {
         panic!("expected NonFiniteCommand, got {err:?}");
     };
     assert!(!(c.v_m_s.is_finite() && c.omega_rad_s.is_finite()), "{c:?}");
     assert_eq!(bot.last_sent(), Some((0.0, 0.0)));
     assert_eq!(bot.rates, [0.0, 0.0]);
-}
-
-/// Zero readings on every sensor: every distance is +inf, so nothing is
-/// detected and go-to-goal never looks at them. The supervisor should
-/// treat a reading outside the sensor's range as a fault; today it drives
-/// on blind (with finite commands).
-#[test]
-#[ignore = "supervisor gap: readings outside the sensor's range (0 < 18 on a Khepera III) pass unnoticed while going to the goal; see RELIABILITY.md"]
-fn impossible_readings_are_a_fault() {
-    let mut bot = FaultBot::new(Script {
-        readings: Box::new(|n| if n < 4 { [NOTHING; 9] } else { [0; 9] }),
-        ..Script::healthy()
-    });
-    let (at, _err) = run_until_error(&mut bot, 20).expect("the fault is reported");
-    assert_eq!(at, 4);
-    assert_eq!(bot.last_sent(), Some((0.0, 0.0)));
 }
 
 /// Whatever the readings, a command the supervisor does send is finite
@@ -374,7 +433,10 @@ fn garbage_readings_never_produce_garbage_rates() {
                             "pattern {pattern:?}: cannot be at a goal 1 m away"
                         );
                     }
-                    Err(SupervisorError::NonFiniteCommand(_)) => {
+                    Err(
+                        SupervisorError::NonFiniteCommand(_)
+                        | SupervisorError::ImplausibleReading { .. },
+                    ) => {
                         assert_eq!(last, Some((0.0, 0.0)), "pattern {pattern:?}");
                     }
                     Err(e) => panic!("pattern {pattern:?}: unexpected {e:?}"),

@@ -21,11 +21,13 @@
 
 use proptest::prelude::*;
 use proptest::sample::{select, Index};
+use proptest::test_runner::FileFailurePersistence;
 use sobot::hal::RobotDescription;
 use sobot::map::{Map, Obstacle};
 use sobot::sim::{RunOptions, Simulation};
 use sobot::world::World;
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 const SHIPPED: [&str; 7] = [
     include_str!("../maps/a.toml"),
@@ -148,6 +150,55 @@ const NUMBERS: &[&str] = &[
     "[]",
     "true",
 ];
+
+/// A line of a map: `key = value` from the map's own keys and plausible
+/// values, a header, or a token.
+fn line() -> impl Strategy<Value = String> {
+    const KEYS: &[&str] = &[
+        "goal",
+        "start",
+        "name",
+        "shape",
+        "center",
+        "size",
+        "theta",
+        "radius",
+        "points",
+        "obstacles",
+    ];
+    const VALUES: &[&str] = &[
+        "\"circle\"",
+        "\"rectangle\"",
+        "\"polygon\"",
+        "\"x\"",
+        "[1.0, 0.0]",
+        "[0.0, 0.0, 0.0]",
+        "[2.0, 2.0]",
+        "[0.5, 0.5]",
+        "0.1",
+        "1",
+        "-1",
+        "0",
+        "nan",
+        "inf",
+        "1e308",
+        "[]",
+        "[[2,2],[3,2],[2.5,3]]",
+        "[[2,2],[3,2]]",
+        "[[2,2],[3,2],[3,3],[2,3]]",
+        "[[0,0],[0,0],[0,0]]",
+        "[nan, 1]",
+        "[1, 2, 3]",
+        "{}",
+        "true",
+    ];
+    prop_oneof![
+        6 => (select(KEYS), select(VALUES)).prop_map(|(k, v)| format!("{k} = {v}")),
+        2 => Just("[[obstacles]]".to_string()),
+        1 => select(TOKENS).prop_map(str::to_string),
+        1 => select(NUMBERS).prop_map(|n| format!("goal = [{n}, 0]")),
+    ]
+}
 
 /// One edit to a map's bytes.
 #[derive(Debug, Clone)]
@@ -273,22 +324,70 @@ fn number_spans(s: &str) -> Vec<(usize, usize)> {
     spans
 }
 
-fn config(default_cases: u32) -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
+/// The default number of cases per property.
+const DEFAULT_CASES: u32 = 64;
+
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(default_cases);
+        .unwrap_or(DEFAULT_CASES)
+}
+
+fn config() -> ProptestConfig {
+    let cases = cases();
     ProptestConfig {
         cases,
         // A case that finds nothing must not be retried forever.
         max_global_rejects: cases.saturating_mul(4),
+        // A failing case is saved next to this file, as tests/fuzz.proptest-regressions.
+        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource(
+            "proptest-regressions",
+        ))),
         ..ProptestConfig::default()
     }
 }
 
+/// How many inputs a property tried, how many were accepted (parsed or
+/// validated) and how many were simulated; printed after the last case
+/// (see it with `-- --nocapture`).
+struct Tally {
+    name: &'static str,
+    counts: [AtomicU64; 3],
+}
+
+impl Tally {
+    const fn new(name: &'static str) -> Self {
+        Tally {
+            name,
+            counts: [AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0)],
+        }
+    }
+
+    fn record(&self, accepted: bool, ran: bool) {
+        self.counts[1].fetch_add(accepted as u64, Ordering::Relaxed);
+        self.counts[2].fetch_add(ran as u64, Ordering::Relaxed);
+        let n = self.counts[0].fetch_add(1, Ordering::Relaxed) + 1;
+        if n == u64::from(cases()) {
+            eprintln!(
+                "fuzz tally: {}: {n} inputs, {} accepted, {} simulated",
+                self.name,
+                self.counts[1].load(Ordering::Relaxed),
+                self.counts[2].load(Ordering::Relaxed)
+            );
+        }
+    }
+}
+
+static MUTATIONS: Tally = Tally::new("mutations of the shipped maps");
+static SOUP: Tally = Tally::new("token soup");
+static LINES: Tally = Tally::new("line soup");
+static STRINGS: Tally = Tally::new("arbitrary strings");
+static EXTREME: Tally = Tally::new("extreme maps");
+
 /// Everything a user's map goes through in `sobot run`, on a short leash:
 /// world, a few dozen steps, the CSV and (when `plot`) the PNG. Returns
-/// whether the simulation could start.
+/// whether the simulation could start (it must, for a valid map).
 fn exercise(map: &Map, steps: u64, plot: bool) -> bool {
     let robot = RobotDescription::khepera_iii();
     let _ = map.warnings();
@@ -319,15 +418,19 @@ fn exercise(map: &Map, steps: u64, plot: bool) -> bool {
 }
 
 /// Parses `text`; a map that parses must round-trip and run.
-fn parse_and_run(text: &str, plot: bool) {
-    match Map::parse(text, Path::new("fuzz.toml")) {
+fn parse_and_run(text: &str, plot: bool, tally: &Tally) {
+    let parsed = Map::parse(text, Path::new("fuzz.toml"));
+    let accepted = parsed.is_ok();
+    let mut ran = false;
+    match parsed {
         Ok(map) => {
             let saved = map.to_toml();
             let back = Map::parse(&saved, Path::new("saved.toml")).unwrap_or_else(|e| {
                 panic!("a parsed map saves to text that does not parse: {e}\n{saved}")
             });
             assert_eq!(back, map, "save and parse do not round-trip:\n{saved}");
-            exercise(&map, 30, plot);
+            ran = exercise(&map, 30, plot);
+            assert!(ran, "a map that parses cannot be simulated: {map:?}");
         }
         Err(e) => {
             let msg = e.to_string();
@@ -338,10 +441,11 @@ fn parse_and_run(text: &str, plot: bool) {
             assert!(msg.len() < 2000, "a {}-byte message", msg.len());
         }
     }
+    tally.record(accepted, ran);
 }
 
 proptest! {
-    #![proptest_config(config(64))]
+    #![proptest_config(config())]
 
     #[test]
     fn map_text_mutations_of_the_shipped_maps_never_panic(
@@ -353,17 +457,22 @@ proptest! {
         for m in &mutations {
             apply(&mut text, m);
         }
-        parse_and_run(&String::from_utf8_lossy(&text), plot);
+        parse_and_run(&String::from_utf8_lossy(&text), plot, &MUTATIONS);
     }
 
     #[test]
     fn map_text_token_soup_never_panics(tokens in prop::collection::vec(select(TOKENS), 0..80)) {
-        parse_and_run(&tokens.concat(), false);
+        parse_and_run(&tokens.concat(), false, &SOUP);
+    }
+
+    #[test]
+    fn map_text_line_soup_never_panics(lines in prop::collection::vec(line(), 0..30)) {
+        parse_and_run(&lines.join("\n"), false, &LINES);
     }
 
     #[test]
     fn map_text_arbitrary_strings_never_panic(text in any::<String>()) {
-        parse_and_run(&text, false);
+        parse_and_run(&text, false, &STRINGS);
     }
 }
 
@@ -474,12 +583,13 @@ fn extreme_map() -> impl Strategy<Value = Map> {
             name,
             start,
             goal,
+            robots: Vec::new(),
             obstacles,
         })
 }
 
 proptest! {
-    #![proptest_config(config(64))]
+    #![proptest_config(config())]
 
     #[test]
     fn extreme_maps_are_refused_or_run_without_panicking(map in extreme_map(), plot in prop::bool::weighted(0.1)) {
@@ -489,15 +599,18 @@ proptest! {
             let back = Map::parse(&map.to_toml(), Path::new("fuzz.toml"));
             prop_assert!(back.as_ref().is_ok_and(|b| *b == map), "{back:?}");
             // ...and run.
-            exercise(&map, 40, plot);
+            let ran = exercise(&map, 40, plot);
+            prop_assert!(ran, "a map that validates cannot be simulated");
+            EXTREME.record(true, ran);
         } else {
             prop_assert!(valid.unwrap_err().to_string().starts_with("fuzz.toml"));
+            EXTREME.record(false, false);
         }
     }
 }
 
 proptest! {
-    #![proptest_config(config(64))]
+    #![proptest_config(config())]
 
     /// Beyond the contract: maps that fail validation, built directly and
     /// handed to the world and the simulation anyway (a library user can
@@ -526,16 +639,18 @@ proptest! {
 
 /// The panics the exploratory properties found, outside this crate's map
 /// code: parry2d 0.31's 2-D convex hull panics (instead of returning
-/// `None`) on a point cloud of one distinct point, and on points near
-/// `f64::MAX`. `World::from_map` hands obstacles to it unchecked, so these
+/// `None`) on no points, one distinct point, all-NaN points, and points
+/// near `f64::MAX`. `World::from_map` hands obstacles to it unchecked, so these
 /// maps, which [`Map::validate`] refuses, panic there.
 #[test]
 #[ignore = "known panics in World::from_map (parry convex hull) for maps Map::validate refuses; see RELIABILITY.md"]
 fn known_world_panics_on_maps_that_validation_refuses() {
     let robot = RobotDescription::khepera_iii();
     let polygons = [
+        vec![],
         vec![[0.0, 0.0]],
         vec![[0.5, 0.5]; 3],
+        vec![[f64::NAN, f64::NAN]; 3],
         vec![
             [f64::MAX, -8.660254037844384e-10],
             [f64::MAX, 8.660254037844387e-10],
@@ -547,6 +662,7 @@ fn known_world_panics_on_maps_that_validation_refuses() {
             name: None,
             start: [0.0; 3],
             goal: [1.0, 0.0],
+            robots: Vec::new(),
             obstacles: vec![Obstacle::Polygon { points }],
         };
         assert!(map.validate(Path::new("fuzz.toml")).is_err());

@@ -92,6 +92,9 @@ struct BatchArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+    /// Write charts of the batch into DIR: outcomes.png, time_to_goal.png, goals.png.
+    #[arg(long, value_name = "DIR")]
+    plots_summary: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -121,6 +124,21 @@ struct RunArgs {
     /// Print the summary as a JSON object instead of a sentence.
     #[arg(long)]
     json: bool,
+    /// Also write an animated GIF of the run to FILE.
+    #[arg(long, value_name = "FILE")]
+    gif: Option<PathBuf>,
+    /// Playback speed of the GIF: 1 = real time, 2 = twice as fast.
+    #[arg(
+        long,
+        value_name = "X",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    speed: f64,
+    /// Show the rays, headings and wall estimate in plot.png at this
+    /// simulated time (seconds; default: the end of the run).
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    snapshot_at: Option<f64>,
 }
 
 fn main() -> ExitCode {
@@ -141,7 +159,30 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &RunArgs) -> Result<()> {
+    if !(args.speed.is_finite() && args.speed > 0.0) {
+        bail!(
+            "--speed {}: the playback speed must be a positive number (1 = real time)",
+            args.speed
+        );
+    }
+    if let Some(t) = args.snapshot_at {
+        if !(t.is_finite() && t >= 0.0) {
+            bail!("--snapshot-at {t}: the snapshot time must be a non-negative number of seconds");
+        }
+    }
+    if let Some(gif) = &args.gif {
+        if gif.is_dir() {
+            bail!("--gif {}: is a directory, not a file", gif.display());
+        }
+        if let Some(parent) = gif.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("{}: cannot create", parent.display()))?;
+        }
+    }
     let map = Map::load(&args.map)?;
+    for warning in map.warnings() {
+        eprintln!("warning: {}: {warning}", args.map.display());
+    }
     let robot = RobotDescription::khepera_iii();
     let options = RunOptions {
         max_time_s: args.max_time,
@@ -155,11 +196,21 @@ fn run(args: &RunArgs) -> Result<()> {
 
     let mut csv = Vec::new();
     sim::write_trajectory_csv(&result.samples, &mut csv)?;
-    let png = sobot::plot::render_run_png(&map, &robot, &result).context("drawing the plot")?;
+    let png = sobot::plot::render_run_png_at(&map, &robot, &result, args.snapshot_at)
+        .context("drawing the plot")?;
     let csv_path = args.out.join("trajectory.csv");
     let png_path = args.out.join("plot.png");
     write(&csv_path, &csv)?;
     write(&png_path, &png)?;
+    if let Some(gif_path) = &args.gif {
+        let options = sobot::plot::GifOptions {
+            speed: args.speed,
+            ..sobot::plot::GifOptions::default()
+        };
+        let gif = sobot::plot::render_run_gif(&map, &robot, &result, &options)
+            .context("drawing the animation")?;
+        write(gif_path, &gif)?;
+    }
 
     let s = result.summary();
     if args.json {
@@ -175,7 +226,15 @@ fn run(args: &RunArgs) -> Result<()> {
                 r.robot, r.outcome, r.steps, r.sim_time_s, r.path_length_m
             );
         }
-        eprintln!("wrote {} and {}", csv_path.display(), png_path.display());
+        match &args.gif {
+            Some(gif) => eprintln!(
+                "wrote {}, {} and {}",
+                csv_path.display(),
+                png_path.display(),
+                gif.display()
+            ),
+            None => eprintln!("wrote {} and {}", csv_path.display(), png_path.display()),
+        }
     }
     Ok(())
 }
@@ -288,6 +347,9 @@ fn batch(args: &BatchArgs) -> Result<()> {
         }),
         None => None,
     };
+    if let Some(dir) = &args.plots_summary {
+        prepare_output_dir(dir)?;
+    }
     let options = batch::BatchOptions {
         run: RunOptions {
             max_time_s: args.max_time,
@@ -332,6 +394,19 @@ fn batch(args: &BatchArgs) -> Result<()> {
         args.out.display(),
         batch::summary_path(&args.out).display()
     );
+    if let Some(dir) = &args.plots_summary {
+        let robot = RobotDescription::khepera_iii();
+        let goals: Vec<(String, [f64; 2])> = jobs
+            .iter()
+            .filter_map(|j| j.map(&robot).ok().map(|m| (j.name.clone(), m.goal)))
+            .collect();
+        let plots = sobot::plot::render_batch_plots(&report.rows, &goals)
+            .context("drawing the batch charts")?;
+        for (name, png) in &plots {
+            write(&dir.join(name), png)?;
+        }
+        eprintln!("wrote {} charts into {}", plots.len(), dir.display());
+    }
     Ok(())
 }
 

@@ -111,6 +111,20 @@ impl SensorResponse {
         }
     }
 
+    /// Whether the sensor can produce `reading` at all (an infrared
+    /// reading lies between its floor and its ceiling; a linear one within
+    /// its range, give or take a count). Anything else means a fault.
+    pub fn plausible(&self, reading: u32) -> bool {
+        match self {
+            SensorResponse::Infrared(r) => (r.min_reading..=r.max_reading).contains(&reading),
+            SensorResponse::Linear(r) => {
+                let d = reading as f64;
+                d + 1.0 >= r.min_range_m * r.counts_per_m
+                    && d - 1.0 <= r.max_range_m * r.counts_per_m
+            }
+        }
+    }
+
     /// Whether a distance inferred from a reading means "something is
     /// there" (closer than 1 mm inside the maximum range, as the reference).
     pub fn detects(&self, distance_m: f64) -> bool {
@@ -158,6 +172,13 @@ mod tests {
         // ceil(3960·e^(-30·0.08)) = ceil(359.24...)
         assert_eq!(IR.reading(Some(0.10)), 360);
         assert_eq!(IR.reading(Some(0.2)), 18);
+    }
+
+    #[test]
+    fn readings_outside_the_curve_are_implausible() {
+        let r = SensorResponse::Infrared(IR);
+        assert!(r.plausible(18) && r.plausible(3960) && r.plausible(400));
+        assert!(!r.plausible(0) && !r.plausible(17) && !r.plausible(3961));
     }
 
     #[test]

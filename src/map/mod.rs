@@ -31,7 +31,8 @@
 //! its `[[obstacles]]` header), in every message: TOML syntax, unknown,
 //! missing and misplaced fields, wrong types, non-finite numbers, sizes
 //! that are not positive, coordinates beyond [`MAX_COORDINATE_M`], polygons
-//! that are not convex, a start pose at which the robot's body overlaps an
+//! that are not convex (rejected, not split) or that the simulator cannot
+//! make a shape of, a start pose at which the robot's body overlaps an
 //! obstacle, and files over [`MAX_MAP_BYTES`] or with more than
 //! [`MAX_OBSTACLES`] obstacles. A goal inside an obstacle is allowed but
 //! reported by [`Map::warnings`].
@@ -50,9 +51,10 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 /// The largest map file [`Map::load`] reads, and the longest text
-/// [`Map::parse`] accepts (bytes): 16 MiB, room for about 200,000
-/// obstacles written out in full. Parsing takes about 40 times the text's
-/// size in memory, so the limit keeps a run under about a gigabyte.
+/// [`Map::parse`] accepts (bytes): 16 MiB, room for 100,000 rectangles as
+/// [`Map::save`] writes them. The TOML parser's document tree takes up to
+/// about 75 times the text's size in memory, so the limit keeps even a
+/// pathological file under about 1.3 GB (RELIABILITY.md has the figures).
 pub const MAX_MAP_BYTES: usize = 16 * 1024 * 1024;
 
 /// The most obstacles a map may have.
@@ -72,15 +74,34 @@ pub struct Map {
     /// A name for reports and plots; defaults to the file stem when loaded from a file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    /// The robot's start pose `[x, y, theta]` (m, m, rad).
+    /// The robot's start pose `[x, y, theta]` (m, m, rad); on a map with
+    /// `[[robots]]`, the first robot's.
     #[serde(default)]
     pub start: [f64; 3],
-    /// The goal `[x, y]` (m).
+    /// The goal `[x, y]` (m); on a map with `[[robots]]`, the first robot's.
     pub goal: [f64; 2],
+    /// Several robots, each with its own start and goal (instead of the
+    /// top-level `start` and `goal`); empty on a single-robot map.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub robots: Vec<RobotPlacement>,
     /// The obstacles, in file order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacles: Vec<Obstacle>,
 }
+
+/// Where one robot of a multi-robot map starts and what it heads for.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotPlacement {
+    /// Start pose `[x, y, theta]` (m, m, rad); default the origin.
+    #[serde(default)]
+    pub start: [f64; 3],
+    /// Goal `[x, y]` (m).
+    pub goal: [f64; 2],
+}
+
+/// The most robots a map may have.
+pub const MAX_ROBOTS: usize = 100_000;
 
 /// A fixed obstacle, world frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -167,23 +188,20 @@ impl Obstacle {
     /// world frame. The obstacle must be valid ([`Map::validate`]).
     fn overlaps_convex(&self, body: &[[f64; 2]]) -> bool {
         let [bx0, by0, bx1, by1] = bounding_box(body);
-        let [x0, y0, x1, y1] = match self {
-            Obstacle::Circle { center, radius } => [
-                center[0] - radius,
-                center[1] - radius,
-                center[0] + radius,
-                center[1] + radius,
-            ],
-            _ => bounding_box(&self.outline(0)),
-        };
-        if x1 < bx0 || bx1 < x0 || y1 < by0 || by1 < y0 {
-            return false;
-        }
+        let apart = |[x0, y0, x1, y1]: [f64; 4]| x1 < bx0 || bx1 < x0 || y1 < by0 || by1 < y0;
         match self {
             Obstacle::Circle { center, radius } => {
-                convex_polygon_overlaps_circle(body, *center, *radius)
+                let (x, y, r) = (center[0], center[1], *radius);
+                !apart([x - r, y - r, x + r, y + r])
+                    && convex_polygon_overlaps_circle(body, *center, r)
             }
-            _ => convex_polygons_overlap_fast(&self.outline(0), body),
+            Obstacle::Polygon { points } => {
+                !apart(bounding_box(points)) && convex_polygons_overlap_fast(points, body)
+            }
+            Obstacle::Rectangle { .. } => {
+                let corners = self.outline(0);
+                !apart(bounding_box(&corners)) && convex_polygons_overlap_fast(&corners, body)
+            }
         }
     }
 
@@ -227,11 +245,15 @@ impl Obstacle {
                         num(*radius)
                     ))
                 } else if *radius <= 0.0 {
-                    Some(format!("a circle's radius must be positive, not {radius}"))
+                    Some(format!(
+                        "a circle's radius must be positive, not {}",
+                        num(*radius)
+                    ))
                 } else if !within(center) || *radius > MAX_COORDINATE_M {
                     Some(format!(
-                        "a circle's center and radius must lie within ±{MAX_COORDINATE_M:e} m, not center = {}, radius = {radius}",
-                        show(center)
+                        "a circle's center and radius must lie within ±{MAX_COORDINATE_M:e} m, not center = {}, radius = {}",
+                        show(center),
+                        num(*radius)
                     ))
                 } else {
                     None
@@ -255,12 +277,66 @@ impl Obstacle {
                     ))
                 } else if !is_convex(points) {
                     Some("the polygon is not convex (or has repeated or collinear-only points); split it into convex polygons".into())
+                } else if let Some((k, d)) = shortest_edge(points).filter(|&(_, d)| d < MIN_EDGE_M)
+                {
+                    Some(format!(
+                        "corners {k} and {} of the polygon are only {} m apart; the simulator needs {MIN_EDGE_M:e} m",
+                        (k + 1) % points.len(),
+                        num(d)
+                    ))
+                } else if sharp_corners(points) < 3 {
+                    Some(format!(
+                        "the polygon is too thin or too finely divided: only {} of its corners turn by more than 1.7e-4 rad, \
+                         and the simulator, which straightens flatter corners, needs 3",
+                        sharp_corners(points)
+                    ))
                 } else {
-                    None
+                    // The last word is the simulator's: whatever it cannot make a shape of is refused here.
+                    crate::world::World::new()
+                        .add_obstacle(self)
+                        .err()
+                        .map(|e| format!("the simulator cannot make a shape of this polygon: {e}"))
                 }
             }
         }
     }
+}
+
+/// The shortest distance between neighbouring corners the simulator accepts (m).
+const MIN_EDGE_M: f64 = 1e-9;
+
+/// The shortest edge of a polygon: the index of its first corner, and its length.
+fn shortest_edge(points: &[[f64; 2]]) -> Option<(usize, f64)> {
+    let n = points.len();
+    (0..n)
+        .map(|k| {
+            let (a, b) = (points[k], points[(k + 1) % n]);
+            (k, (b[0] - a[0]).hypot(b[1] - a[1]))
+        })
+        .min_by(|x, y| x.1.total_cmp(&y.1))
+}
+
+/// The corners of a convex polygon at which its outline turns by more
+/// than about 1.7e-4 rad: where the unit normals of the edges either side
+/// have a dot product of at most 1 - √ε. The physics engine (parry's
+/// `ConvexPolygon::from_convex_polyline`) drops the other corners, and
+/// cannot make a shape of fewer than three.
+fn sharp_corners(points: &[[f64; 2]]) -> usize {
+    let n = points.len();
+    let direction = |i: usize| {
+        let (a, b) = (points[i % n], points[(i + 1) % n]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let length = dx.hypot(dy);
+        [dx / length, dy / length]
+    };
+    let flat = 1.0 - f64::EPSILON.sqrt();
+    (0..n)
+        .filter(|&i| {
+            let (u, v) = (direction(i + n - 1), direction(i));
+            // NaN (from a zero-length edge) compares false: not sharp.
+            u[0] * v[0] + u[1] * v[1] <= flat
+        })
+        .count()
 }
 
 /// A number as TOML writes it (`nan`, `inf`, `-inf` for the non-finite).
@@ -339,7 +415,15 @@ struct RawMap {
     name: Option<String>,
     start: Option<Spanned<[f64; 3]>>,
     goal: Option<Spanned<[f64; 2]>>,
+    robots: Option<Vec<Spanned<RawRobot>>>,
     obstacles: Option<Vec<Spanned<RawObstacle>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    start: Option<[f64; 3]>,
+    goal: Option<[f64; 2]>,
 }
 
 #[derive(Deserialize)]
@@ -359,6 +443,7 @@ struct Places<'a> {
     text: &'a str,
     start: Option<usize>,
     goal: Option<usize>,
+    robots: Vec<usize>,
     obstacles: Vec<usize>,
 }
 
@@ -379,37 +464,21 @@ impl RawObstacle {
                 format!("obstacle {index}: missing field `shape` ({SHAPES})"),
             ));
         };
-        let (takes, fields): (&str, [(&str, bool, bool); 5]) = match shape.get_ref().as_str() {
+        let kind = shape.get_ref().as_str();
+        let (article, required, optional, takes): (&str, &[&str], &[&str], &str) = match kind {
             "rectangle" => (
+                "a rectangle",
+                &["center", "size"],
+                &["theta"],
                 "`center`, `size` and optionally `theta`",
-                [
-                    ("center", self.center.is_some(), true),
-                    ("size", self.size.is_some(), true),
-                    ("theta", self.theta.is_some(), false),
-                    ("radius", self.radius.is_some(), false),
-                    ("points", self.points.is_some(), false),
-                ],
             ),
             "circle" => (
+                "a circle",
+                &["center", "radius"],
+                &[],
                 "`center` and `radius`",
-                [
-                    ("center", self.center.is_some(), true),
-                    ("radius", self.radius.is_some(), true),
-                    ("size", self.size.is_some(), false),
-                    ("theta", self.theta.is_some(), false),
-                    ("points", self.points.is_some(), false),
-                ],
             ),
-            "polygon" => (
-                "`points`",
-                [
-                    ("points", self.points.is_some(), true),
-                    ("center", self.center.is_some(), false),
-                    ("size", self.size.is_some(), false),
-                    ("theta", self.theta.is_some(), false),
-                    ("radius", self.radius.is_some(), false),
-                ],
-            ),
+            "polygon" => ("a polygon", &["points"], &[], "`points`"),
             other => {
                 let hint = suggest(other, &["rectangle", "circle", "polygon"]);
                 return Err((
@@ -421,37 +490,35 @@ impl RawObstacle {
                 ));
             }
         };
-        let kind = shape.get_ref();
-        let article = if kind == "rectangle" {
-            "a rectangle"
-        } else if kind == "circle" {
-            "a circle"
-        } else {
-            "a polygon"
-        };
-        let span_of = |name: &str| match name {
-            "center" => self.center.as_ref().map(|v| v.span().start),
-            "size" => self.size.as_ref().map(|v| v.span().start),
-            "theta" => self.theta.as_ref().map(|v| v.span().start),
-            "radius" => self.radius.as_ref().map(|v| v.span().start),
-            _ => self.points.as_ref().map(|v| v.span().start),
-        };
-        for (name, present, required) in fields {
-            if required && !present {
-                return Err((
-                    header,
-                    format!("obstacle {index}: {article} needs `{name}` (it takes {takes})"),
-                ));
-            }
-            if present && !required && !(kind == "rectangle" && name == "theta") {
-                return Err((
-                    span_of(name).unwrap_or(header),
-                    format!("obstacle {index}: {article} has no `{name}` (it takes {takes})"),
-                ));
-            }
+        // Where each field's value starts, if it is there.
+        let start = |span: Option<std::ops::Range<usize>>| span.map(|s| s.start);
+        let present = [
+            ("center", start(self.center.as_ref().map(Spanned::span))),
+            ("size", start(self.size.as_ref().map(Spanned::span))),
+            ("theta", start(self.theta.as_ref().map(Spanned::span))),
+            ("radius", start(self.radius.as_ref().map(Spanned::span))),
+            ("points", start(self.points.as_ref().map(Spanned::span))),
+        ];
+        if let Some(name) = required
+            .iter()
+            .find(|&&r| present.iter().any(|&(n, at)| n == r && at.is_none()))
+        {
+            return Err((
+                header,
+                format!("obstacle {index}: {article} needs `{name}` (it takes {takes})"),
+            ));
+        }
+        if let Some((name, at)) = present
+            .iter()
+            .find(|(n, at)| at.is_some() && !required.contains(n) && !optional.contains(n))
+        {
+            return Err((
+                at.unwrap_or(header),
+                format!("obstacle {index}: {article} has no `{name}` (it takes {takes})"),
+            ));
         }
         let value = |v: Option<Spanned<[f64; 2]>>| v.map(Spanned::into_inner).unwrap_or_default();
-        Ok(match kind.as_str() {
+        Ok(match kind {
             "rectangle" => Obstacle::Rectangle {
                 center: value(self.center),
                 size: value(self.size),
@@ -570,6 +637,61 @@ impl Map {
             }
             syntax(span.start, message)
         })?;
+        let raw_robots = raw.robots.unwrap_or_default();
+        if raw_robots.len() > MAX_ROBOTS {
+            return Err(MapError::TooLarge {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the map has {} robots, more than the limit of {MAX_ROBOTS}",
+                    raw_robots.len()
+                ),
+            });
+        }
+        let mut robots = Vec::with_capacity(raw_robots.len());
+        let mut robot_places = Vec::with_capacity(raw_robots.len());
+        for (i, r) in raw_robots.into_iter().enumerate() {
+            let at = r.span().start;
+            let r = r.into_inner();
+            let goal = r.goal.ok_or_else(|| {
+                syntax(at, format!("robot {i}: missing field `goal`: every `[[robots]]` entry needs `goal = [x, y]` (m)"))
+            })?;
+            robots.push(RobotPlacement {
+                start: r.start.unwrap_or_default(),
+                goal,
+            });
+            robot_places.push(at);
+        }
+        if let Some(first) = robots.first().copied() {
+            if let Some(at) = raw
+                .start
+                .as_ref()
+                .map(|s| s.span().start)
+                .or(raw.goal.as_ref().map(|g| g.span().start))
+            {
+                return Err(syntax(
+                    at,
+                    "give either a top-level `start` and `goal` (one robot) or `[[robots]]` entries, not both".into(),
+                ));
+            }
+            let raw_obstacles = raw.obstacles.unwrap_or_default();
+            let (obstacles, obstacle_places) = Self::obstacles_from(raw_obstacles, path, &syntax)?;
+            let places = Places {
+                text,
+                start: None,
+                goal: None,
+                robots: robot_places,
+                obstacles: obstacle_places,
+            };
+            let map = Map {
+                name: raw.name,
+                start: first.start,
+                goal: first.goal,
+                robots,
+                obstacles,
+            };
+            map.check(path, &places)?;
+            return Ok(map);
+        }
         let Some(goal) = raw.goal else {
             let message = if text.trim().is_empty() {
                 "the file is empty; a map needs at least `goal = [x, y]` (m)"
@@ -578,40 +700,66 @@ impl Map {
             };
             return Err(syntax(0, message.into()));
         };
-        let raw_obstacles = raw.obstacles.unwrap_or_default();
-        if raw_obstacles.len() > MAX_OBSTACLES {
+        let (obstacles, obstacle_places) =
+            Self::obstacles_from(raw.obstacles.unwrap_or_default(), path, &syntax)?;
+        let places = Places {
+            text,
+            start: raw.start.as_ref().map(|s| s.span().start),
+            goal: Some(goal.span().start),
+            robots: Vec::new(),
+            obstacles: obstacle_places,
+        };
+        let map = Map {
+            name: raw.name,
+            start: raw.start.map(Spanned::into_inner).unwrap_or_default(),
+            goal: goal.into_inner(),
+            robots: Vec::new(),
+            obstacles,
+        };
+        map.check(path, &places)?;
+        Ok(map)
+    }
+
+    /// The obstacles of a parsed map, with the byte offset of each header.
+    fn obstacles_from(
+        raw: Vec<Spanned<RawObstacle>>,
+        path: &Path,
+        syntax: &dyn Fn(usize, String) -> MapError,
+    ) -> Result<(Vec<Obstacle>, Vec<usize>), MapError> {
+        if raw.len() > MAX_OBSTACLES {
             return Err(MapError::TooLarge {
                 path: path.to_path_buf(),
                 message: format!(
                     "the map has {} obstacles, more than the limit of {MAX_OBSTACLES}",
-                    raw_obstacles.len()
+                    raw.len()
                 ),
             });
         }
-        let mut places = Places {
-            text,
-            start: raw.start.as_ref().map(|s| s.span().start),
-            goal: Some(goal.span().start),
-            obstacles: Vec::with_capacity(raw_obstacles.len()),
-        };
-        let mut obstacles = Vec::with_capacity(raw_obstacles.len());
-        for (index, o) in raw_obstacles.into_iter().enumerate() {
+        let mut places = Vec::with_capacity(raw.len());
+        let mut obstacles = Vec::with_capacity(raw.len());
+        for (index, o) in raw.into_iter().enumerate() {
             let header = o.span().start;
-            places.obstacles.push(header);
+            places.push(header);
             obstacles.push(
                 o.into_inner()
                     .into_obstacle(index, header)
                     .map_err(|(at, m)| syntax(at, m))?,
             );
         }
-        let map = Map {
-            name: raw.name,
-            start: raw.start.map(Spanned::into_inner).unwrap_or_default(),
-            goal: goal.into_inner(),
-            obstacles,
-        };
-        map.check(path, &places)?;
-        Ok(map)
+        Ok((obstacles, places))
+    }
+
+    /// Every robot's start and goal: the `[[robots]]` entries, or the
+    /// top-level `start` and `goal` of a single-robot map.
+    pub fn placements(&self) -> Vec<RobotPlacement> {
+        if self.robots.is_empty() {
+            vec![RobotPlacement {
+                start: self.start,
+                goal: self.goal,
+            }]
+        } else {
+            self.robots.clone()
+        }
     }
 
     /// Checks the numbers: finite start and goal within
@@ -633,45 +781,65 @@ impl Map {
             message,
         };
         let obstacle_at = |i: usize| places.obstacles.get(i).copied();
-        if !self.start.iter().all(|x| x.is_finite()) {
-            return Err(invalid(
-                "start".into(),
-                places.start,
-                format!(
-                    "must be three finite numbers [x, y, theta], not {}",
-                    show(&self.start)
-                ),
-            ));
+        let placements = self.placements();
+        let several = !self.robots.is_empty();
+        // Names and places for messages: `start`, or `robot 3 start`.
+        let part = |i: usize, what: &str, single: Option<usize>| {
+            if several {
+                (format!("robot {i} {what}"), places.robots.get(i).copied())
+            } else {
+                (what.to_string(), single)
+            }
+        };
+        for (i, p) in placements.iter().enumerate() {
+            let (what, at) = part(i, "start", places.start);
+            if !p.start.iter().all(|x| x.is_finite()) {
+                return Err(invalid(
+                    what,
+                    at,
+                    format!(
+                        "must be three finite numbers [x, y, theta], not {}",
+                        show(&p.start)
+                    ),
+                ));
+            }
+            if !p.start[..2].iter().all(|x| x.abs() <= MAX_COORDINATE_M) {
+                return Err(invalid(
+                    what,
+                    at,
+                    format!(
+                        "must lie within ±{MAX_COORDINATE_M:e} m, not {}",
+                        show(&p.start)
+                    ),
+                ));
+            }
+            let (what, at) = part(i, "goal", places.goal);
+            if !p.goal.iter().all(|x| x.is_finite()) {
+                return Err(invalid(
+                    what,
+                    at,
+                    format!("must be two finite numbers [x, y], not {}", show(&p.goal)),
+                ));
+            }
+            if !p.goal.iter().all(|x| x.abs() <= MAX_COORDINATE_M) {
+                return Err(invalid(
+                    what,
+                    at,
+                    format!(
+                        "must lie within ±{MAX_COORDINATE_M:e} m, not {}",
+                        show(&p.goal)
+                    ),
+                ));
+            }
         }
-        if !self.start[..2].iter().all(|x| x.abs() <= MAX_COORDINATE_M) {
-            return Err(invalid(
-                "start".into(),
-                places.start,
-                format!(
-                    "must lie within ±{MAX_COORDINATE_M:e} m, not {}",
-                    show(&self.start)
+        if self.robots.len() > MAX_ROBOTS {
+            return Err(MapError::TooLarge {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the map has {} robots, more than the limit of {MAX_ROBOTS}",
+                    self.robots.len()
                 ),
-            ));
-        }
-        if !self.goal.iter().all(|x| x.is_finite()) {
-            return Err(invalid(
-                "goal".into(),
-                places.goal,
-                format!(
-                    "must be two finite numbers [x, y], not {}",
-                    show(&self.goal)
-                ),
-            ));
-        }
-        if !self.goal.iter().all(|x| x.abs() <= MAX_COORDINATE_M) {
-            return Err(invalid(
-                "goal".into(),
-                places.goal,
-                format!(
-                    "must lie within ±{MAX_COORDINATE_M:e} m, not {}",
-                    show(&self.goal)
-                ),
-            ));
+            });
         }
         if self.obstacles.len() > MAX_OBSTACLES {
             return Err(MapError::TooLarge {
@@ -688,24 +856,60 @@ impl Map {
             }
         }
         let robot = RobotDescription::khepera_iii();
-        let [x, y, theta] = self.start;
-        let pose = Pose::new(x, y, theta);
-        let body: Vec<[f64; 2]> = robot
-            .body
+        let bodies: Vec<Vec<[f64; 2]>> = placements
             .iter()
-            .map(|p| pose.transform_point(nalgebra::Vector2::from(*p)).into())
+            .map(|p| {
+                let [x, y, theta] = p.start;
+                let pose = Pose::new(x, y, theta);
+                robot
+                    .body
+                    .iter()
+                    .map(|v| pose.transform_point(nalgebra::Vector2::from(*v)).into())
+                    .collect()
+            })
             .collect();
-        if let Some(i) = self.obstacles.iter().position(|o| o.overlaps_convex(&body)) {
-            return Err(invalid(
-                format!("obstacle {i}"),
-                obstacle_at(i),
-                format!(
-                    "overlaps the robot at its start pose {} (the {} reaches {:.3} m from its centre); move the obstacle or the start",
-                    show(&self.start),
-                    robot.name,
-                    robot.body_radius_m()
-                ),
-            ));
+        for (r, body) in bodies.iter().enumerate() {
+            if let Some(i) = self.obstacles.iter().position(|o| o.overlaps_convex(body)) {
+                let whose = if several {
+                    format!("robot {r}")
+                } else {
+                    "the robot".to_string()
+                };
+                return Err(invalid(
+                    format!("obstacle {i}"),
+                    obstacle_at(i),
+                    format!(
+                        "overlaps {whose} at its start pose {} (the {} reaches {:.3} m from its centre); move the obstacle or the start",
+                        show(&placements[r].start),
+                        robot.name,
+                        robot.body_radius_m()
+                    ),
+                ));
+            }
+        }
+        // Robots that touch at the start: sweep along x, so that a crowd
+        // of thousands is checked in n log n, not n².
+        let reach = 2.0 * robot.body_radius_m();
+        let mut by_x: Vec<usize> = (0..placements.len()).collect();
+        by_x.sort_by(|&a, &b| placements[a].start[0].total_cmp(&placements[b].start[0]));
+        for (k, &a) in by_x.iter().enumerate() {
+            for &b in by_x[k + 1..]
+                .iter()
+                .take_while(|&&b| placements[b].start[0] - placements[a].start[0] <= reach)
+            {
+                let (lo, hi) = (a.min(b), a.max(b));
+                if convex_polygons_overlap_fast(&bodies[lo], &bodies[hi]) {
+                    return Err(invalid(
+                        format!("robot {hi}"),
+                        places.robots.get(hi).copied(),
+                        format!(
+                            "overlaps robot {lo} at the start ({} and {}); robots must start apart",
+                            show(&placements[lo].start),
+                            show(&placements[hi].start)
+                        ),
+                    ));
+                }
+            }
         }
         Ok(())
     }
@@ -715,23 +919,55 @@ impl Map {
     /// can only time out or collide. One message per obstacle, naming it
     /// by its 0-based index. Empty for a sensible map.
     pub fn warnings(&self) -> Vec<String> {
-        self.obstacles
-            .iter()
-            .enumerate()
-            .filter(|(_, o)| o.contains_point(self.goal))
-            .map(|(i, _)| {
-                format!(
-                    "obstacle {i}: the goal {} is inside the obstacle; the robot can never reach it, so the run can only time out or collide",
-                    show(&self.goal)
-                )
-            })
-            .collect()
+        let several = !self.robots.is_empty();
+        let mut out = Vec::new();
+        for (r, p) in self.placements().iter().enumerate() {
+            let (whose, who) = if several {
+                (format!("robot {r}'s goal"), format!("robot {r}"))
+            } else {
+                ("the goal".to_string(), "the robot".to_string())
+            };
+            for (i, _) in self
+                .obstacles
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| o.contains_point(p.goal))
+            {
+                out.push(format!(
+                    "obstacle {i}: {whose} {} is inside the obstacle; {who} can never reach it, so the run can only time out or collide",
+                    show(&p.goal)
+                ));
+            }
+        }
+        out
     }
 
     /// The map as TOML text that [`Map::parse`] reads back to an equal map.
     pub fn to_toml(&self) -> String {
+        /// The file's layout: a multi-robot map has no top-level start and goal.
+        #[derive(Serialize)]
+        struct Out<'a> {
+            #[serde(skip_serializing_if = "Option::is_none")]
+            name: &'a Option<String>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            start: Option<[f64; 3]>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            goal: Option<[f64; 2]>,
+            #[serde(skip_serializing_if = "<[_]>::is_empty")]
+            robots: &'a [RobotPlacement],
+            #[serde(skip_serializing_if = "<[_]>::is_empty")]
+            obstacles: &'a [Obstacle],
+        }
+        let single = self.robots.is_empty();
+        let out = Out {
+            name: &self.name,
+            start: single.then_some(self.start),
+            goal: single.then_some(self.goal),
+            robots: &self.robots,
+            obstacles: &self.obstacles,
+        };
         // Serialising plain data (finite or not, floats, strings, arrays) cannot fail.
-        toml::to_string(self).unwrap_or_default()
+        toml::to_string(&out).unwrap_or_default()
     }
 
     /// Writes the map to `path` (through a temporary file, so a reader
@@ -1123,6 +1359,56 @@ points = [[2.0, 0.5], [2.2, 0.5], [2.1, 0.7]]
         assert_eq!(
             far,
             "m.toml:1: goal: must lie within ±1e6 m, not [10000000, 0]"
+        );
+    }
+
+    #[test]
+    fn polygons_the_simulator_would_flatten_are_refused() {
+        // Three corners on a line, but for rounding: is_convex sees a sliver.
+        let sliver = vec![
+            [-1.9081048801617915, -1.2345420506402296],
+            [-1.3138873437020235, -0.9402950616847342],
+            [-0.7196698072422554, -0.6460480727292388],
+        ];
+        assert!(is_convex(&sliver));
+        assert_eq!(sharp_corners(&sliver), 2);
+        let m = Map {
+            name: None,
+            start: [0.0; 3],
+            goal: [1.0, 0.0],
+            robots: Vec::new(),
+            obstacles: vec![Obstacle::Polygon { points: sliver }],
+        };
+        let msg = m.validate(Path::new("m.toml")).unwrap_err().to_string();
+        assert!(msg.starts_with("m.toml: obstacle 0: the polygon is too thin or too finely divided: only 2 of its corners"), "{msg}");
+        // A circle of 100,000 corners turns by 6.3e-5 rad at each: the simulator would straighten them all.
+        let round = |n: usize| -> Vec<[f64; 2]> {
+            (0..n)
+                .map(|k| {
+                    let a = k as f64 * core::f64::consts::TAU / n as f64;
+                    [5.0 + a.cos(), a.sin()]
+                })
+                .collect()
+        };
+        assert_eq!(sharp_corners(&round(100_000)), 0);
+        // Found by the fuzzer: two corners 2.2e-308 m apart.
+        let close = vec![
+            [-2.2250738585072014e-308, -0.9],
+            [5e-324, -0.9],
+            [0.45, -0.7],
+        ];
+        let m = Map {
+            robots: Vec::new(),
+            obstacles: vec![Obstacle::Polygon { points: close }],
+            ..m
+        };
+        let msg = m.validate(Path::new("m.toml")).unwrap_err().to_string();
+        assert_eq!(msg, "m.toml: obstacle 0: corners 0 and 1 of the polygon are only 2.225073858507202e-308 m apart; the simulator needs 1e-9 m");
+        assert_eq!(sharp_corners(&round(1000)), 1000);
+        assert_eq!(
+            sharp_corners(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 1.0]]),
+            3,
+            "a collinear corner is not sharp"
         );
     }
 

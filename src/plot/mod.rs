@@ -1,41 +1,64 @@
-//! PNG plots of a run: the map, the robot's true path coloured by
-//! supervisor state, its odometry estimate, and the robot at the start and
-//! at the end, with a metre grid, a legend and a scale bar.
+//! Pictures of runs: a PNG plot of a run with what the robot sensed and
+//! meant at one moment, an animated GIF of the whole run, and summary
+//! charts of a batch.
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! use sobot::{hal::RobotDescription, map::Map, sim};
+//! use sobot::{hal::RobotDescription, map::Map, plot, sim};
 //! let map = Map::load("maps/maze.toml")?;
 //! let robot = RobotDescription::khepera_iii();
 //! let result = sim::run(&map, &robot, sim::RunOptions::default())?;
-//! std::fs::write("maze.png", sobot::plot::render_run_png(&map, &robot, &result)?)?;
+//! std::fs::write("maze.png", plot::render_run_png(&map, &robot, &result)?)?;
+//! // What the robot sensed and meant 3 s into the run:
+//! std::fs::write("maze_3s.png", plot::render_run_png_at(&map, &robot, &result, Some(3.0))?)?;
+//! std::fs::write("maze.gif", plot::render_run_gif(&map, &robot, &result, &plot::GifOptions::default())?)?;
 //! # Ok(())
 //! # }
 //! ```
 //!
-//! The picture is a pure function of its inputs: the same map, robot and
-//! run give the same bytes. The view frames the true path, the start and
-//! the goal, plus whatever obstacles (and odometry estimate) lie within a
+//! The PNG shows the map, every robot's true path coloured by supervisor
+//! state, its odometry estimate, and each robot at the start and at the
+//! end, with a metre grid, a legend and a scale bar; and, at a chosen
+//! moment (the end by default), the "invisibles": the IR rays as sensed,
+//! the go-to-goal and avoid-obstacles headings, and when following a
+//! wall, the wall as estimated and the stand-off line.
+//!
+//! Every picture is a pure function of its inputs: the same map, robot and
+//! run give the same bytes. The view frames the true paths, the starts and
+//! the goals, plus whatever obstacles (and odometry estimate) lie within a
 //! few metres of them (the size of their bounding box, clamped to
 //! 1.5-3 m); anything farther is clipped away, so a far-off obstacle
 //! cannot shrink the path to a dot. Metres are square and +y is
-//! up. The plot area is 800 px along its longer side, with the legend
-//! panel to its right.
+//! up. The PNG's plot area is 800 px along its longer side, with the
+//! legend panel to its right.
 
+mod batch;
 mod canvas;
+mod gif;
+mod gifenc;
+mod scene;
 mod view;
 
+pub use batch::render_batch_plots;
+pub use gif::{render_run_gif, GifOptions};
+
+use crate::controllers::FollowWall;
 use crate::geometry::Pose;
 use crate::hal::RobotDescription;
-use crate::map::{Map, Obstacle};
-use crate::sim::{Outcome, RunResult};
+use crate::map::Map;
+use crate::sim::{Outcome, RunResult, Sample};
 use crate::supervisor::{State, SupervisorConfig};
 use canvas::{
     ascii, circle_path, poly_path, rgb, stroke, text_width, truncate, Canvas, Rgba, CELL_PX,
 };
-use view::{bounds_of, clip_polygon, scale_bar, Bounds, Grid, Polylines, View};
+use scene::{
+    at_time, by_robot, draw_arrow, draw_body, draw_goal_marker, draw_grid_lines, draw_heading,
+    draw_obstacles, draw_rays, finite_pose, goal_ring_px, obstacle_bounds, wall_geometry, Body,
+    BodyStyle, Proj, RayStyle, RAY_HIT, RAY_MISS,
+};
+use view::{scale_bar, Bounds, Polylines, View};
 
-/// Why a plot could not be made.
+/// Why a picture could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
     /// The start, the goal and every pose of the path are non-finite:
@@ -54,9 +77,12 @@ pub enum PlotError {
         /// Height (px).
         height: u32,
     },
-    /// PNG encoding failed.
-    #[error("PNG encoding failed: {0}")]
+    /// PNG or GIF encoding failed.
+    #[error("image encoding failed: {0}")]
     Encode(#[from] image::ImageError),
+    /// An option makes no sense (a negative snapshot time, a zero speed...).
+    #[error("{0}")]
+    Options(String),
 }
 
 /// The colour of the path while the supervisor is in `state`.
@@ -80,6 +106,17 @@ pub fn outcome_color(outcome: Outcome) -> [u8; 3] {
     }
 }
 
+/// Each robot's goal (world frame, m), in map order: the run's own list
+/// when it has one (`RunResult::goals`), else the map's goals (its
+/// `[[robots]]`, or its one goal).
+pub fn goals_of(map: &Map, result: &RunResult) -> Vec<[f64; 2]> {
+    if result.goals.is_empty() {
+        map.placements().iter().map(|p| p.goal).collect()
+    } else {
+        result.goals.clone()
+    }
+}
+
 fn with_alpha(c: [u8; 3], a: u8) -> Rgba {
     [c[0], c[1], c[2], a]
 }
@@ -97,6 +134,14 @@ const ESTIMATE: Rgba = [20, 20, 20, 210];
 const ESTIMATE_DASH: [f32; 2] = [3.0, 5.0];
 const ESTIMATE_WIDTH: f32 = 1.1;
 const PATH_WIDTH: f32 = 3.0;
+/// The robot where the snapshot caught it, when that is not its end.
+const SNAPSHOT_FILL: Rgba = [255, 255, 255, 170];
+/// The stand-off line: where the centre of a robot following a wall should run.
+const STAND_OFF: Rgba = rgb(40, 40, 40);
+/// The dash of the perpendicular from the robot to the estimated wall.
+const TO_WALL_DASH: [f32; 2] = [2.0, 3.0];
+/// The dash of the stand-off line.
+const STAND_OFF_DASH: [f32; 2] = [7.0, 5.0];
 
 /// Space left of the plot area, for the y labels (px).
 const MARGIN_LEFT: u32 = 84;
@@ -116,36 +161,83 @@ const ROW: f32 = 26.0;
 const TEXT: u32 = 2;
 /// The height of text at [`TEXT`] scale (px).
 const TEXT_H: f32 = CELL_PX * TEXT as f32;
-/// How far beyond the plot area geometry is kept before the clip mask (px).
-const CLIP_PAD_PX: f64 = 8.0;
+/// The snapshot gets a zoomed view when that magnifies at least this much.
+const MIN_ZOOM: f64 = 1.6;
+/// At most this many robots get their starts and goals labelled.
+const LABEL_ROBOTS: usize = 8;
 
-/// Renders `result` (a run of `robot` on `map`) as a PNG image.
-///
-/// The plot shows the obstacles (grey), the goal (a green disc of the
-/// supervisor's goal radius inside a ring, labelled), the true path
-/// coloured by the supervisor state that drove each step, the odometry
-/// estimate as a thin dashed line, the robot's outline at the start
-/// (hollow) and at the end (filled in the outcome's colour), a grid every
-/// 0.2 m with labelled metre lines, and a legend with a scale bar. The
-/// title names the map, the outcome, the steps, the simulated time and the
-/// path length.
-///
-/// Non-finite poses are skipped (the path breaks there); a run without
-/// samples shows the map, the start and the goal.
+/// Renders `result` (a run of `robot` on `map`) as a PNG image, with the
+/// invisibles at the end of the run: [`render_run_png_at`] with no time.
 ///
 /// # Errors
-/// [`PlotError::NothingToPlot`] when the start, the goal and every pose
-/// are non-finite, [`PlotError::Extent`] when the coordinates are too large
-/// to map to pixels, [`PlotError::Image`] or [`PlotError::Encode`] when the
-/// image cannot be made.
+/// As [`render_run_png_at`].
 pub fn render_run_png(
     map: &Map,
     robot: &RobotDescription,
     result: &RunResult,
 ) -> Result<Vec<u8>, PlotError> {
-    let plot = Plot::new(map, robot, result)?;
+    render_run_png_at(map, robot, result, None)
+}
+
+/// Renders `result` (a run of `robot` on `map`) as a PNG image, showing
+/// what the robots sensed and meant at `snapshot` seconds (the last
+/// sample at or before it; the end of the run when `None` or beyond it).
+///
+/// The plot shows the obstacles (grey), each robot's goal (a green disc of
+/// the supervisor's goal radius inside a ring, labelled), each robot's
+/// true path coloured by the supervisor state that drove each step, the
+/// odometry estimate as a thin dashed line, each robot's outline at the
+/// start (hollow) and at the end (filled in its outcome's colour), a grid
+/// every 0.2 m with labelled metre lines, and a legend with a scale bar.
+/// The title names the map, the outcome, the steps, the simulated time and
+/// the path length.
+///
+/// At the snapshot, for every robot: its outline there (when that is not
+/// its end), its nine IR rays as long as sensed (red and solid with a dot
+/// where they hit, faint where they see nothing), arrows along the
+/// go-to-goal and avoid-obstacles headings (directions only: the arrows
+/// all have the same length; the active controller's is thicker), and in
+/// the follow-wall states the follow-wall heading, the wall as estimated
+/// (through its two points), the dashed stand-off line where the robot's
+/// centre should run ([`FollowWall::default`]'s 0.15 m from the wall), and
+/// the perpendicular to the wall labelled with its length. Headings are
+/// robot-frame vectors drawn at the true pose: where the robot steers.
+///
+/// Non-finite poses are skipped (the path breaks there); a run without
+/// samples shows the map, the start and the goal.
+///
+/// # Errors
+/// [`PlotError::Options`] for a negative or non-finite `snapshot`;
+/// [`PlotError::NothingToPlot`] when the start, the goal and every pose
+/// are non-finite, [`PlotError::Extent`] when the coordinates are too large
+/// to map to pixels, [`PlotError::Image`] or [`PlotError::Encode`] when the
+/// image cannot be made.
+pub fn render_run_png_at(
+    map: &Map,
+    robot: &RobotDescription,
+    result: &RunResult,
+    snapshot: Option<f64>,
+) -> Result<Vec<u8>, PlotError> {
+    if let Some(t) = snapshot {
+        check_snapshot_time(t)?;
+    }
+    let plot = Plot::new(map, robot, result, snapshot)?;
     let canvas = plot.draw()?;
     encode_png(&canvas)
+}
+
+/// Checks a snapshot time: finite and not negative.
+///
+/// # Errors
+/// [`PlotError::Options`] saying what is wrong.
+pub fn check_snapshot_time(t_s: f64) -> Result<(), PlotError> {
+    if t_s.is_finite() && t_s >= 0.0 {
+        Ok(())
+    } else {
+        Err(PlotError::Options(format!(
+            "the snapshot time must be a non-negative number of seconds, not {t_s}"
+        )))
+    }
 }
 
 /// The image's RGB pixels as PNG bytes. The background is opaque, so the
@@ -169,68 +261,154 @@ fn encode_png(canvas: &Canvas) -> Result<Vec<u8>, PlotError> {
     Ok(out)
 }
 
-fn finite_pose(p: &Pose) -> bool {
-    p.x.is_finite() && p.y.is_finite() && p.theta.is_finite()
+/// The supervisor's goal radius for `robot`, made drawable.
+fn goal_radius(robot: &RobotDescription) -> f64 {
+    let r = SupervisorConfig::for_robot(robot).goal_radius_m;
+    if r.is_finite() && r > 0.0 {
+        r.min(1e3)
+    } else {
+        0.05
+    }
+}
+
+/// One robot in a plot: its samples, where it started and ended, and how.
+struct Track<'a> {
+    samples: Vec<&'a Sample>,
+    start: Option<Pose>,
+    end: Option<Pose>,
+    outcome: Outcome,
+}
+
+/// Every robot's track: samples split by robot, first and last finite
+/// poses; a robot without samples starts where the map puts it.
+fn tracks<'a>(map: &Map, result: &'a RunResult, goals: usize) -> Vec<Track<'a>> {
+    let robots = result.robots.len().max(goals).max(1);
+    let placements = map.placements();
+    by_robot(&result.samples, robots)
+        .into_iter()
+        .enumerate()
+        .map(|(i, samples)| {
+            let first = samples.iter().map(|s| s.pose).find(finite_pose);
+            let last = samples.iter().rev().map(|s| s.pose).find(finite_pose);
+            let fallback = placements
+                .get(i)
+                .map(|p| Pose::new(p.start[0], p.start[1], p.start[2]))
+                .filter(finite_pose);
+            Track {
+                start: first.or(fallback),
+                end: last,
+                outcome: result.robots.get(i).map_or(result.outcome, |r| r.outcome),
+                samples,
+            }
+        })
+        .collect()
+}
+
+/// The box every picture of a run must show: the paths, the starts and the goals.
+fn core_bounds(
+    tracks: &[Track],
+    goals: &[[f64; 2]],
+    body_radius_m: f64,
+    goal_radius_m: f64,
+) -> Bounds {
+    let mut core = Bounds::EMPTY;
+    for t in tracks {
+        for s in &t.samples {
+            core.add_disc(s.pose.x, s.pose.y, body_radius_m);
+        }
+        if let Some(p) = t.start {
+            core.add_disc(p.x, p.y, body_radius_m);
+        }
+    }
+    for g in goals {
+        core.add_disc(g[0], g[1], goal_radius_m);
+    }
+    core
+}
+
+/// How far from the robot's centre its rays and heading arrows reach (m).
+fn sensor_reach(robot: &RobotDescription, body: &Body) -> f64 {
+    let rays = robot
+        .sensors
+        .iter()
+        .map(|s| s.x_m.hypot(s.y_m) + s.response.max_range_m())
+        .filter(|r| r.is_finite() && *r < 1e3)
+        .fold(0.0, f64::max);
+    rays.max(3.0 * body.radius_m)
+}
+
+/// What the snapshot shows: the time, and each robot's sample then.
+struct Snapshot<'a> {
+    t_s: f64,
+    samples: Vec<(&'a Sample, bool)>,
+}
+
+impl<'a> Snapshot<'a> {
+    /// Each robot's last sample at or before `t_s` (its last one when
+    /// `None`), with whether it is that robot's last.
+    fn of(tracks: &[Track<'a>], t_s: Option<f64>) -> Option<Snapshot<'a>> {
+        let samples: Vec<(&Sample, bool)> = tracks
+            .iter()
+            .filter_map(|t| {
+                let s = match t_s {
+                    Some(t_s) => at_time(&t.samples, t_s)?,
+                    None => *t.samples.last()?,
+                };
+                let last = t.samples.last().is_some_and(|l| core::ptr::eq(*l, s));
+                Some((s, last))
+            })
+            .collect();
+        if samples.is_empty() {
+            return None;
+        }
+        // The moment shown: the latest of the samples picked.
+        let t_s = samples
+            .iter()
+            .map(|(s, _)| s.t_s)
+            .fold(f64::NEG_INFINITY, f64::max);
+        Some(Snapshot { t_s, samples })
+    }
 }
 
 /// Everything decided before drawing: the view, the layout and the robot's shape.
 struct Plot<'a> {
     map: &'a Map,
+    robot: &'a RobotDescription,
     result: &'a RunResult,
-    view: View,
-    /// The plot area's top-left corner in the image (px).
-    origin: (f64, f64),
+    proj: Proj,
     width: u32,
     height: u32,
     title: Vec<String>,
     goal_radius_m: f64,
-    /// The robot's outline (robot frame, m): its body, or a disc when the body is unusable.
-    body: Vec<[f64; 2]>,
-    /// The farthest body point from the centre (m).
-    body_radius_m: f64,
-    /// How far the body reaches forward (m), for the heading tick.
-    body_front_m: f64,
-    start: Option<Pose>,
-    end: Option<Pose>,
+    body: Body,
+    goals: Vec<[f64; 2]>,
+    tracks: Vec<Track<'a>>,
+    snapshot: Option<Snapshot<'a>>,
+    /// The zoomed view of the snapshot, below the legend.
+    inset: Option<Proj>,
 }
 
 impl<'a> Plot<'a> {
     fn new(
         map: &'a Map,
-        robot: &RobotDescription,
+        robot: &'a RobotDescription,
         result: &'a RunResult,
+        snapshot: Option<f64>,
     ) -> Result<Plot<'a>, PlotError> {
-        let goal_radius_m = SupervisorConfig::for_robot(robot).goal_radius_m;
-        let goal_radius_m = if goal_radius_m.is_finite() && goal_radius_m > 0.0 {
-            goal_radius_m.min(1e3)
-        } else {
-            0.05
-        };
-        let (body, body_radius_m) = robot_outline(&robot.body);
-        let body_front_m = body
-            .iter()
-            .map(|p| p[0])
-            .fold(0.0, f64::max)
-            .max(0.5 * body_radius_m);
+        let goal_radius_m = goal_radius(robot);
+        let body = Body::of(robot);
+        let goals = goals_of(map, result);
+        let tracks = tracks(map, result, goals.len());
 
-        let [sx, sy, st] = map.start;
-        let map_start = Pose::new(sx, sy, st);
-        let first = result.samples.iter().map(|s| s.pose).find(finite_pose);
-        let last = result
-            .samples
-            .iter()
-            .rev()
-            .map(|s| s.pose)
-            .find(finite_pose);
-        let start = first.or(finite_pose(&map_start).then_some(map_start));
-
-        let mut core = Bounds::EMPTY;
-        for p in result.samples.iter().map(|s| s.pose).chain([map_start]) {
-            core.add_disc(p.x, p.y, body_radius_m);
-        }
-        core.add_disc(map.goal[0], map.goal[1], goal_radius_m);
+        let mut core = core_bounds(&tracks, &goals, body.radius_m, goal_radius_m);
         if !core.is_finite() {
             return Err(PlotError::NothingToPlot);
+        }
+        let snapshot = Snapshot::of(&tracks, snapshot);
+        // The rays and arrows at the snapshot stay in view.
+        let reach = sensor_reach(robot, &body);
+        for (s, _) in snapshot.iter().flat_map(|s| &s.samples) {
+            core.add_disc(s.pose.x, s.pose.y, reach);
         }
         let mut context: Vec<Bounds> = map.obstacles.iter().map(obstacle_bounds).collect();
         let mut estimated = Bounds::EMPTY;
@@ -247,34 +425,52 @@ impl<'a> Plot<'a> {
             ((width - 2 * EDGE) as f32 / (CELL_PX * TEXT as f32)) as usize,
         );
         let top = EDGE + title.len() as u32 * TITLE_LINE;
-        let height = (top + view.h_px + MARGIN_BOTTOM).max(top + legend_height() as u32 + EDGE);
+        let mut height = (top + view.h_px + MARGIN_BOTTOM).max(top + legend_height() as u32 + EDGE);
+        let inset_top = top + legend_height() as u32 + GAP;
+        let inset_left = MARGIN_LEFT + view.w_px + GAP;
+        let inset = snapshot
+            .as_ref()
+            .and_then(|snap| inset_view(snap, reach))
+            // Only when it shows more than the plot does.
+            .filter(|v| v.ppm >= MIN_ZOOM * view.ppm)
+            .map(|v| Proj {
+                origin: (
+                    (inset_left + (PANEL_W - v.w_px) / 2) as f64,
+                    (inset_top + (PANEL_W - v.h_px) / 2) as f64,
+                ),
+                view: v,
+            });
+        if inset.is_some() {
+            height = height.max(inset_top + PANEL_W + EDGE);
+        }
         Ok(Plot {
             map,
+            robot,
             result,
-            view,
-            origin: (MARGIN_LEFT as f64, top as f64),
+            proj: Proj {
+                view,
+                origin: (MARGIN_LEFT as f64, top as f64),
+            },
             width,
             height,
             title,
             goal_radius_m,
             body,
-            body_radius_m,
-            body_front_m,
-            start,
-            end: last,
+            goals,
+            tracks,
+            snapshot,
+            inset,
         })
     }
 
     /// A world point in image pixels.
     fn px(&self, p: [f64; 2]) -> (f32, f32) {
-        let (x, y) = self.view.project(p[0], p[1]);
-        ((self.origin.0 + x) as f32, (self.origin.1 + y) as f32)
+        self.proj.px(p)
     }
 
     /// The plot area in image pixels: left, top, right, bottom.
     fn area(&self) -> (f32, f32, f32, f32) {
-        let (l, t) = (self.origin.0 as f32, self.origin.1 as f32);
-        (l, t, l + self.view.w_px as f32, t + self.view.h_px as f32)
+        self.proj.area()
     }
 
     fn draw(&self) -> Result<Canvas, PlotError> {
@@ -285,27 +481,18 @@ impl<'a> Plot<'a> {
         let (l, t, r, b) = self.area();
         c.set_clip_rect(l, t, r - l, b - t);
         self.draw_grid(&mut c);
-        self.draw_obstacles(&mut c);
-        self.draw_goal_marker(&mut c);
-        self.draw_paths(&mut c);
-        if let Some(start) = self.start {
-            self.draw_robot(&mut c, start, None);
+        self.draw_world(&mut c, &self.proj);
+        if let Some(inset) = &self.inset {
+            // Where the zoom is.
+            let w = inset.view.world;
+            let (x0, y0) = self.px([w.x0, w.y1]);
+            let (x1, y1) = self.px([w.x1, w.y0]);
+            if let Some(p) = poly_path(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1)], true) {
+                c.stroke(&p, FRAME, &stroke(1.0, Some([4.0, 3.0])), true);
+            }
         }
-        if let Some(end) = self.end {
-            self.draw_robot(&mut c, end, Some(outcome_color(self.result.outcome)));
-        }
-        self.draw_goal_label(&mut c);
-        if let Some(start) = self.start {
-            let reach = (self.body_radius_m * self.view.ppm) as f32 + 8.0;
-            self.place_label(
-                &mut c,
-                self.px([start.x, start.y]),
-                reach,
-                "start",
-                rgb(50, 50, 50),
-            );
-        }
-        if self.end.is_none() {
+        self.draw_labels(&mut c);
+        if self.tracks.iter().all(|t| t.end.is_none()) {
             let note = "no trajectory recorded";
             let x = 0.5 * (l + r - text_width(note, TEXT));
             c.text_boxed(
@@ -318,17 +505,61 @@ impl<'a> Plot<'a> {
             );
         }
         // The frame last, over anything that touches the plot's edge.
-        for (x0, y0, x1, y1) in [
-            (l, t, r, t),
-            (l, b - 1.0, r, b - 1.0),
-            (l, t, l, b),
-            (r - 1.0, t, r - 1.0, b),
-        ] {
-            c.hairline(x0, y0, x1, y1, FRAME, false);
-        }
+        frame_rect(&mut c, (l, t, r, b));
         self.draw_title(&mut c);
         self.draw_legend(&mut c);
+        if let Some(inset) = &self.inset {
+            self.draw_inset(&mut c, inset);
+        }
         Ok(c)
+    }
+
+    /// Everything in the world: obstacles, goals, paths, the robots at
+    /// their starts and ends, and the snapshot (the grid is the caller's).
+    fn draw_world(&self, c: &mut Canvas, proj: &Proj) {
+        draw_obstacles(c, proj, &self.map.obstacles, OBSTACLE_FILL, OBSTACLE_EDGE);
+        for &g in &self.goals {
+            draw_goal_marker(
+                c,
+                proj,
+                g,
+                self.goal_radius_m,
+                with_alpha(GOAL, 150),
+                with_alpha(GOAL, 255),
+            );
+        }
+        self.draw_paths(c, proj);
+        for track in &self.tracks {
+            if let Some(start) = track.start {
+                self.draw_robot(c, proj, start, None);
+            }
+        }
+        for track in &self.tracks {
+            if let Some(end) = track.end {
+                self.draw_robot(c, proj, end, Some(outcome_color(track.outcome)));
+            }
+        }
+        self.draw_snapshot(c, proj);
+    }
+
+    /// The zoomed view of the snapshot, framed, with its magnification.
+    fn draw_inset(&self, c: &mut Canvas, inset: &Proj) {
+        let (l, t, r, b) = inset.area();
+        c.set_clip_rect(l, t, r - l, b - t);
+        c.rect(l, t, r - l, b - t, WHITE, false);
+        draw_grid_lines(c, inset, GRID_MINOR, GRID_MAJOR);
+        self.draw_world(c, inset);
+        frame_rect(c, (l, t, r, b));
+        let zoom = inset.ppm() / self.proj.ppm();
+        let text = format!("zoom x{zoom:.1}");
+        c.text_boxed(
+            (l + 6.0, t + 6.0),
+            &text,
+            TEXT,
+            AXIS_TEXT,
+            [255, 255, 255, 220],
+            3.0,
+        );
     }
 
     fn draw_title(&self, c: &mut Canvas) {
@@ -344,30 +575,9 @@ impl<'a> Plot<'a> {
     }
 
     fn draw_grid(&self, c: &mut Canvas) {
-        let grid = Grid::for_view(&self.view);
-        let w = self.view.world;
-        let (l, t, r, b) = self.area();
-        let xs: Vec<(i64, f32)> = grid
-            .lines(w.x0, w.x1)
-            .map(|k| (k, self.px([k as f64 * grid.minor, 0.0]).0))
-            .filter(|&(_, x)| x >= l && x < r)
-            .collect();
-        let ys: Vec<(i64, f32)> = grid
-            .lines(w.y0, w.y1)
-            .rev()
-            .map(|k| (k, self.px([0.0, k as f64 * grid.minor]).1))
-            .filter(|&(_, y)| y >= t && y < b)
-            .collect();
-        // Minor lines first, major lines over them.
-        for major in [false, true] {
-            let color = if major { GRID_MAJOR } else { GRID_MINOR };
-            for &(_, x) in xs.iter().filter(|(k, _)| (k.rem_euclid(5) == 0) == major) {
-                c.hairline(x, t, x, b, color, true);
-            }
-            for &(_, y) in ys.iter().filter(|(k, _)| (k.rem_euclid(5) == 0) == major) {
-                c.hairline(l, y, r, y, color, true);
-            }
-        }
+        let (grid, xs, ys) = draw_grid_lines(c, &self.proj, GRID_MINOR, GRID_MAJOR);
+        let (_, _, _, b) = self.area();
+        let l = self.area().0;
         // Ticks and labels at the major lines, skipping any that would overlap.
         let mut next_free = f32::NEG_INFINITY;
         for &(k, x) in xs
@@ -399,92 +609,42 @@ impl<'a> Plot<'a> {
         }
     }
 
-    /// A world polygon (clipped to the view) as an image-space path.
-    fn polygon_path(&self, points: &[[f64; 2]]) -> Option<tiny_skia::Path> {
-        let clipped = clip_polygon(points, &self.view.clip_box(CLIP_PAD_PX));
-        if clipped.len() < 3 {
-            return None;
-        }
-        let px: Vec<(f32, f32)> = clipped.iter().map(|&p| self.px(p)).collect();
-        poly_path(&px, true)
-    }
-
-    fn draw_obstacles(&self, c: &mut Canvas) {
-        let clip = self.view.clip_box(CLIP_PAD_PX);
-        let edge = stroke(1.2, None);
-        for o in &self.map.obstacles {
-            let b = obstacle_bounds(o);
-            if b.intersect(&clip).is_empty() {
-                continue;
+    /// Labels the goals and the starts beside them.
+    fn draw_labels(&self, c: &mut Canvas) {
+        let many = self.goals.len() > 1 || self.tracks.len() > 1;
+        if self.goals.len() <= LABEL_ROBOTS {
+            let reach = goal_ring_px(&self.proj, self.goal_radius_m)
+                .max((self.body.radius_m * self.proj.ppm()) as f32)
+                + 8.0;
+            for (i, &g) in self.goals.iter().enumerate() {
+                let label = if many {
+                    format!("goal {i}")
+                } else {
+                    "goal".into()
+                };
+                self.place_label(c, &self.proj, self.px(g), reach, &label, rgb(20, 110, 20));
             }
-            let path = match o {
-                Obstacle::Circle { center, radius } if clip.contains(&b) => {
-                    let (x, y) = self.px(*center);
-                    circle_path(x, y, (radius * self.view.ppm) as f32)
-                }
-                _ => {
-                    // Enough corners that a clipped circle's edge strays under half a pixel.
-                    let segments = match o {
-                        Obstacle::Circle { radius, .. } => {
-                            let r_px = (radius * self.view.ppm).abs().max(1.0);
-                            let n =
-                                core::f64::consts::PI / (1.0 - 0.5 / r_px).clamp(-1.0, 1.0).acos();
-                            if n.is_finite() {
-                                n.ceil().clamp(64.0, 8192.0) as usize
-                            } else {
-                                8192
-                            }
-                        }
-                        _ => 0,
-                    };
-                    let outline = o.outline(segments);
-                    if outline.iter().all(|p| p[0].is_finite() && p[1].is_finite()) {
-                        self.polygon_path(&outline)
+        }
+        if self.tracks.len() <= LABEL_ROBOTS {
+            let reach = (self.body.radius_m * self.proj.ppm()) as f32 + 8.0;
+            for (i, t) in self.tracks.iter().enumerate() {
+                if let Some(start) = t.start {
+                    let label = if many {
+                        format!("start {i}")
                     } else {
-                        None
-                    }
+                        "start".into()
+                    };
+                    self.place_label(
+                        c,
+                        &self.proj,
+                        self.px([start.x, start.y]),
+                        reach,
+                        &label,
+                        rgb(50, 50, 50),
+                    );
                 }
-            };
-            if let Some(path) = path {
-                c.fill(&path, OBSTACLE_FILL, true);
-                c.stroke(&path, OBSTACLE_EDGE, &edge, true);
             }
         }
-    }
-
-    /// The ring around the goal (px): large enough to see at any scale.
-    fn goal_ring_px(&self) -> f32 {
-        ((self.goal_radius_m * self.view.ppm) as f32 + 5.0).max(11.0)
-    }
-
-    fn draw_goal_marker(&self, c: &mut Canvas) {
-        let (x, y) = self.px(self.map.goal);
-        if let Some(disc) = circle_path(x, y, (self.goal_radius_m * self.view.ppm) as f32) {
-            c.fill(&disc, with_alpha(GOAL, 150), true);
-            c.stroke(&disc, with_alpha(GOAL, 255), &stroke(1.0, None), true);
-        }
-        let ring = self.goal_ring_px();
-        if let Some(path) = circle_path(x, y, ring) {
-            c.stroke(&path, with_alpha(GOAL, 255), &stroke(2.0, None), true);
-        }
-        // Four short ticks outside the ring, like a sight.
-        let mut pb = tiny_skia::PathBuilder::new();
-        for (dx, dy) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
-            pb.move_to(x + dx * (ring + 2.0), y + dy * (ring + 2.0));
-            pb.line_to(x + dx * (ring + 7.0), y + dy * (ring + 7.0));
-        }
-        if let Some(path) = pb.finish() {
-            c.stroke(&path, with_alpha(GOAL, 255), &stroke(2.0, None), true);
-        }
-    }
-
-    /// Labels the goal beside its ring.
-    fn draw_goal_label(&self, c: &mut Canvas) {
-        let reach = self
-            .goal_ring_px()
-            .max((self.body_radius_m * self.view.ppm) as f32)
-            + 8.0;
-        self.place_label(c, self.px(self.map.goal), reach, "goal", rgb(20, 110, 20));
     }
 
     /// Writes `label` at `reach` px from `anchor` (px), on whichever side
@@ -493,6 +653,7 @@ impl<'a> Plot<'a> {
     fn place_label(
         &self,
         c: &mut Canvas,
+        proj: &Proj,
         anchor: (f32, f32),
         reach: f32,
         label: &str,
@@ -502,7 +663,7 @@ impl<'a> Plot<'a> {
         if !(x.is_finite() && y.is_finite()) {
             return;
         }
-        let (l, t, r, b) = self.area();
+        let (l, t, r, b) = proj.area();
         let (w, h) = (text_width(label, TEXT), TEXT_H);
         let d = reach * core::f32::consts::FRAC_1_SQRT_2;
         // Top-left corners: right, upper right, upper left, left, lower left, lower right.
@@ -532,30 +693,34 @@ impl<'a> Plot<'a> {
         }
     }
 
-    fn draw_paths(&self, c: &mut Canvas) {
-        let samples = &self.result.samples;
-        let clip = self.view.clip_box(CLIP_PAD_PX);
+    fn draw_paths(&self, c: &mut Canvas, proj: &Proj) {
+        let clip = proj.clip_box();
         let mut truth = Polylines::new(clip);
         let mut estimate = Polylines::new(clip);
-        for pair in samples.windows(2) {
-            let (a, b) = (&pair[0], &pair[1]);
-            truth.push(a.state, [a.pose.x, a.pose.y], [b.pose.x, b.pose.y]);
-            estimate.push(
-                (),
-                [a.estimated.x, a.estimated.y],
-                [b.estimated.x, b.estimated.y],
-            );
+        for track in &self.tracks {
+            for pair in track.samples.windows(2) {
+                let (a, b) = (pair[0], pair[1]);
+                truth.push(a.state, [a.pose.x, a.pose.y], [b.pose.x, b.pose.y]);
+                estimate.push(
+                    (),
+                    [a.estimated.x, a.estimated.y],
+                    [b.estimated.x, b.estimated.y],
+                );
+            }
+            // A new robot starts a new polyline.
+            truth.push(State::AtGoal, [f64::NAN; 2], [f64::NAN; 2]);
+            estimate.push((), [f64::NAN; 2], [f64::NAN; 2]);
         }
         let thick = stroke(PATH_WIDTH, None);
         for (state, points) in &truth.runs {
-            let px: Vec<(f32, f32)> = points.iter().map(|&p| self.px(p)).collect();
+            let px: Vec<(f32, f32)> = points.iter().map(|&p| proj.px(p)).collect();
             if let Some(path) = poly_path(&px, false) {
                 c.stroke(&path, with_alpha(state_color(*state), 255), &thick, true);
             }
         }
         let dashed = stroke(ESTIMATE_WIDTH, Some(ESTIMATE_DASH));
         for (_, points) in &estimate.runs {
-            let px: Vec<(f32, f32)> = points.iter().map(|&p| self.px(p)).collect();
+            let px: Vec<(f32, f32)> = points.iter().map(|&p| proj.px(p)).collect();
             if let Some(path) = poly_path(&px, false) {
                 c.stroke(&path, ESTIMATE, &dashed, true);
             }
@@ -564,31 +729,108 @@ impl<'a> Plot<'a> {
 
     /// The robot at `pose`: hollow when `fill` is `None`, else filled
     /// (translucent) and outlined in that colour; with a heading tick.
-    fn draw_robot(&self, c: &mut Canvas, pose: Pose, fill: Option<[u8; 3]>) {
-        let (s, co) = pose.theta.sin_cos();
-        let world: Vec<[f64; 2]> = self
-            .body
-            .iter()
-            .map(|p| [pose.x + co * p[0] - s * p[1], pose.y + s * p[0] + co * p[1]])
-            .collect();
-        if let Some(path) = self.polygon_path(&world) {
-            match fill {
-                Some(color) => {
-                    c.fill(&path, with_alpha(color, 110), true);
-                    c.stroke(&path, with_alpha(color, 255), &stroke(1.8, None), true);
+    fn draw_robot(&self, c: &mut Canvas, proj: &Proj, pose: Pose, fill: Option<[u8; 3]>) {
+        let style = match fill {
+            Some(color) => BodyStyle {
+                fill: Some(with_alpha(color, 110)),
+                edge: with_alpha(color, 255),
+                width: 1.8,
+                tick: INK,
+            },
+            None => BodyStyle {
+                fill: None,
+                edge: rgb(50, 50, 50),
+                width: 1.6,
+                tick: INK,
+            },
+        };
+        draw_body(c, proj, &self.body, &pose, style);
+    }
+
+    /// The length of heading arrows (px).
+    fn arrow_px(&self, proj: &Proj) -> f32 {
+        ((3.0 * self.body.radius_m * proj.ppm()) as f32).clamp(36.0, 110.0)
+    }
+
+    /// The invisibles at the snapshot.
+    fn draw_snapshot(&self, c: &mut Canvas, proj: &Proj) {
+        let Some(snap) = &self.snapshot else {
+            return;
+        };
+        let follow_m = FollowWall::default().follow_distance_m;
+        let rays = RayStyle {
+            hit_width: 2.2,
+            miss_width: 1.2,
+            dot_px: 3.2,
+        };
+        for &(s, last) in &snap.samples {
+            if !last {
+                let style = BodyStyle {
+                    fill: Some(SNAPSHOT_FILL),
+                    edge: INK,
+                    width: 1.8,
+                    tick: INK,
+                };
+                draw_body(c, proj, &self.body, &s.pose, style);
+            }
+            draw_rays(c, proj, self.robot, s, rays);
+        }
+        for &(s, _) in &snap.samples {
+            if let Some(wall) = scene::active_wall(s) {
+                let color = with_alpha(state_color(s.state), 255);
+                if let Some(g) = wall_geometry(&s.pose, wall, follow_m, 0.06) {
+                    if let Some((a, b)) = proj.segment(g.wall[0], g.wall[1]) {
+                        if let Some(p) = poly_path(&[a, b], false) {
+                            c.stroke(&p, color, &stroke(3.0, None), true);
+                        }
+                    }
+                    for p in g.points {
+                        if proj.sees(p) {
+                            let (x, y) = proj.px(p);
+                            if let Some(dot) = circle_path(x, y, 4.5) {
+                                c.fill(&dot, color, true);
+                                c.stroke(&dot, INK, &stroke(1.0, None), true);
+                            }
+                        }
+                    }
+                    if let Some([s0, s1]) = g.stand_off {
+                        if let Some((a, b)) = proj.segment(s0, s1) {
+                            if let Some(p) = poly_path(&[a, b], false) {
+                                c.stroke(&p, STAND_OFF, &stroke(1.8, Some(STAND_OFF_DASH)), true);
+                            }
+                        }
+                    }
+                    if let Some((a, b)) = proj.segment([s.pose.x, s.pose.y], g.foot) {
+                        if let Some(p) = poly_path(&[a, b], false) {
+                            c.stroke(&p, INK, &stroke(1.2, Some(TO_WALL_DASH)), true);
+                        }
+                    }
                 }
-                None => c.stroke(&path, rgb(50, 50, 50), &stroke(1.6, None), true),
             }
         }
-        let tip = [
-            pose.x + co * self.body_front_m,
-            pose.y + s * self.body_front_m,
-        ];
-        if let Some((a, b, _, _)) =
-            view::clip_segment([pose.x, pose.y], tip, &self.view.clip_box(CLIP_PAD_PX))
-        {
-            if let Some(path) = poly_path(&[self.px(a), self.px(b)], false) {
-                c.stroke(&path, INK, &stroke(2.0, None), true);
+        let len = self.arrow_px(proj);
+        for &(s, _) in &snap.samples {
+            let h = &s.headings;
+            let mut arrows = vec![
+                (State::AvoidObstacles, h.avoid_obstacles),
+                (State::GoToGoal, h.go_to_goal),
+            ];
+            if let Some(w) = scene::active_wall(s) {
+                arrows.push((s.state, w.heading));
+            }
+            // The active controller's arrow last, on top, and thicker.
+            arrows.sort_by_key(|(state, _)| *state == s.state);
+            for (state, v) in arrows {
+                let width = if state == s.state { 3.6 } else { 2.4 };
+                draw_heading(
+                    c,
+                    proj,
+                    &s.pose,
+                    v,
+                    len,
+                    with_alpha(state_color(state), 255),
+                    width,
+                );
             }
         }
     }
@@ -619,9 +861,9 @@ impl<'a> Plot<'a> {
             }
         };
         let drives: Vec<State> = self
-            .result
-            .samples
-            .windows(2)
+            .tracks
+            .iter()
+            .flat_map(|t| t.samples.windows(2))
             .filter(|w| finite_pose(&w[0].pose) && finite_pose(&w[1].pose))
             .map(|w| w[0].state)
             .collect();
@@ -655,11 +897,12 @@ impl<'a> Plot<'a> {
         cy += ROW;
         let outcome = self.result.outcome;
         self.legend_robot(c, icon_x + 18.0, cy, Some(outcome_color(outcome)));
+        let ended = self.tracks.iter().any(|t| t.end.is_some());
         label(
             c,
             cy,
             &format!("end: {}", outcome.name()),
-            if self.end.is_some() { INK } else { faint },
+            if ended { INK } else { faint },
         );
         cy += ROW;
         if let Some(p) = circle_path(icon_x + 18.0, cy, 4.0) {
@@ -677,10 +920,11 @@ impl<'a> Plot<'a> {
         }
         label(c, cy, "obstacle", INK);
         cy += ROW;
+        cy = self.legend_snapshot(c, icon_x, cy);
         // The scale bar.
         let by = cy + 6.0;
-        if let Some((len_m, text)) = scale_bar(self.view.ppm, 160.0) {
-            let len = (len_m * self.view.ppm) as f32;
+        if let Some((len_m, text)) = scale_bar(self.proj.ppm(), 160.0) {
+            let len = (len_m * self.proj.ppm()) as f32;
             c.rect(icon_x + 2.0, by - 2.0, len, 4.0, INK, false);
             c.rect(icon_x + 2.0, by - 7.0, 2.0, 14.0, INK, false);
             c.rect(icon_x + 2.0 + len - 2.0, by - 7.0, 2.0, 14.0, INK, false);
@@ -694,11 +938,136 @@ impl<'a> Plot<'a> {
         }
     }
 
+    /// The snapshot's part of the legend, from row `cy`; returns the next row.
+    fn legend_snapshot(&self, c: &mut Canvas, icon_x: f32, mut cy: f32) -> f32 {
+        let text_x = icon_x + 46.0;
+        let faint = rgb(165, 165, 165);
+        let label = |c: &mut Canvas, cy: f32, text: &str, color: Rgba| {
+            c.text(text_x, cy - 0.5 * TEXT_H + 1.0, text, TEXT, color);
+        };
+        let snap = self.snapshot.as_ref();
+        // A rule above the section.
+        c.hairline(
+            icon_x,
+            cy - 0.5 * ROW + 2.0,
+            icon_x + PANEL_W as f32 - 28.0,
+            cy - 0.5 * ROW + 2.0,
+            rgb(200, 200, 200),
+            false,
+        );
+        let header = match snap {
+            Some(s) => format!("at t = {:.2} s:", s.t_s),
+            None => "no snapshot".to_string(),
+        };
+        c.text(
+            icon_x,
+            cy - 0.5 * TEXT_H + 1.0,
+            &header,
+            TEXT,
+            if snap.is_some() { INK } else { faint },
+        );
+        cy += ROW;
+        let on = |seen: bool| if seen { INK } else { faint };
+        let samples: Vec<&Sample> = snap
+            .map(|s| s.samples.iter().map(|x| x.0).collect())
+            .unwrap_or_default();
+        let hit = samples
+            .iter()
+            .any(|s| scene::rays(self.robot, s).iter().any(|r| r.2));
+        let sliding: Vec<State> = samples
+            .iter()
+            .filter(|s| scene::active_wall(s).is_some())
+            .map(|s| s.state)
+            .collect();
+        let wall_color = with_alpha(
+            state_color(sliding.first().copied().unwrap_or(State::SlideLeft)),
+            255,
+        );
+        // IR rays.
+        let seg = |c: &mut Canvas, cy: f32, color: Rgba, st: &tiny_skia::Stroke| {
+            if let Some(p) = poly_path(&[(icon_x + 2.0, cy), (icon_x + 34.0, cy)], false) {
+                c.stroke(&p, color, st, false);
+            }
+        };
+        seg(c, cy, RAY_HIT, &stroke(2.2, None));
+        if let Some(p) = circle_path(icon_x + 34.0, cy, 3.2) {
+            c.fill(&p, RAY_HIT, false);
+        }
+        label(c, cy, "IR ray: hit", on(hit));
+        cy += ROW;
+        seg(c, cy, RAY_MISS, &stroke(1.2, None));
+        label(c, cy, "IR ray: none", on(!samples.is_empty()));
+        cy += ROW;
+        for (state, name) in [
+            (State::GoToGoal, "go-to-goal"),
+            (State::AvoidObstacles, "avoid-obstacles"),
+        ] {
+            let active = samples.iter().any(|s| s.state == state);
+            draw_arrow(
+                c,
+                (icon_x + 2.0, cy),
+                (icon_x + 36.0, cy),
+                with_alpha(state_color(state), 255),
+                if active { 3.6 } else { 2.4 },
+                false,
+            );
+            label(c, cy, name, on(!samples.is_empty()));
+            cy += ROW;
+        }
+        draw_arrow(
+            c,
+            (icon_x + 2.0, cy),
+            (icon_x + 36.0, cy),
+            wall_color,
+            3.6,
+            false,
+        );
+        label(c, cy, "follow-wall", on(!sliding.is_empty()));
+        cy += ROW;
+        seg(c, cy, wall_color, &stroke(3.0, None));
+        for x in [icon_x + 8.0, icon_x + 28.0] {
+            if let Some(p) = circle_path(x, cy, 4.5) {
+                c.fill(&p, wall_color, false);
+                c.stroke(&p, INK, &stroke(1.0, None), false);
+            }
+        }
+        label(c, cy, "wall estimate", on(!sliding.is_empty()));
+        cy += ROW;
+        seg(c, cy, STAND_OFF, &stroke(1.8, Some(STAND_OFF_DASH)));
+        let d = FollowWall::default().follow_distance_m;
+        label(
+            c,
+            cy,
+            &format!("stand-off {d:.2}m"),
+            on(!sliding.is_empty()),
+        );
+        cy += ROW;
+        seg(c, cy, INK, &stroke(1.2, Some(TO_WALL_DASH)));
+        let to_wall = samples.iter().find_map(|s| {
+            let w = scene::active_wall(s)?;
+            Some(if scene::is_made_up(w) {
+                "to wall: none seen".to_string()
+            } else {
+                format!("to wall {:.3}m", w.to_wall.norm())
+            })
+        });
+        let seen = to_wall.is_some();
+        label(
+            c,
+            cy,
+            &to_wall.unwrap_or_else(|| "to wall".into()),
+            on(seen),
+        );
+        cy += ROW;
+        cy
+    }
+
     /// A small robot icon centred on `(x, y)` (px), heading right.
     fn legend_robot(&self, c: &mut Canvas, x: f32, y: f32, fill: Option<[u8; 3]>) {
-        let k = 10.5 / self.body_radius_m;
+        let k = 10.5 / self.body.radius_m;
         let pts: Vec<(f32, f32)> = self
             .body
+            .outline
             .iter()
             .map(|p| (x + (p[0] * k) as f32, y - (p[1] * k) as f32))
             .collect();
@@ -711,57 +1080,52 @@ impl<'a> Plot<'a> {
                 None => c.stroke(&path, rgb(50, 50, 50), &stroke(1.4, None), false),
             }
         }
-        if let Some(p) = poly_path(&[(x, y), (x + (self.body_front_m * k) as f32, y)], false) {
+        if let Some(p) = poly_path(&[(x, y), (x + (self.body.front_m * k) as f32, y)], false) {
             c.stroke(&p, INK, &stroke(2.0, None), false);
         }
     }
 }
 
-/// The legend panel's height (px): ten rows, the scale bar and padding.
+/// The frame around a plot area (left, top, right, bottom, px).
+fn frame_rect(c: &mut Canvas, (l, t, r, b): (f32, f32, f32, f32)) {
+    for (x0, y0, x1, y1) in [
+        (l, t, r, t),
+        (l, b - 1.0, r, b - 1.0),
+        (l, t, l, b),
+        (r - 1.0, t, r - 1.0, b),
+    ] {
+        c.hairline(x0, y0, x1, y1, FRAME, false);
+    }
+}
+
+/// The view of the zoom on the snapshot: the robots' reach at the
+/// snapshot, or only the first robot's when they are spread wide.
+fn inset_view(snap: &Snapshot, reach: f64) -> Option<View> {
+    let around = |samples: &mut dyn Iterator<Item = &Sample>| {
+        let mut b = Bounds::EMPTY;
+        for s in samples {
+            b.add_disc(s.pose.x, s.pose.y, reach + 0.02);
+        }
+        b
+    };
+    let mut core = around(&mut snap.samples.iter().map(|x| x.0));
+    if core.width().max(core.height()) > 1.5 {
+        core = around(
+            &mut snap
+                .samples
+                .iter()
+                .map(|x| x.0)
+                .filter(|s| finite_pose(&s.pose))
+                .take(1),
+        );
+    }
+    View::frame_sized(&core, &[], PANEL_W as f64)
+}
+
+/// The legend panel's height (px): ten rows, the snapshot's nine, the
+/// scale bar and padding.
 fn legend_height() -> f32 {
-    12.0 + 10.0 * ROW + 26.0 + 12.0
-}
-
-/// The robot's body for drawing and its radius (m); a 5 cm disc when the
-/// body is not a usable polygon.
-fn robot_outline(body: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
-    let radius = body.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
-    let usable = body.len() >= 3
-        && body.iter().all(|p| p[0].is_finite() && p[1].is_finite())
-        && radius.is_finite()
-        && radius > 1e-6
-        && radius < 1e3;
-    if usable {
-        (body.to_vec(), radius)
-    } else {
-        let r = 0.05;
-        let disc = (0..24)
-            .map(|k| {
-                let a = k as f64 * core::f64::consts::TAU / 24.0;
-                [r * a.cos(), r * a.sin()]
-            })
-            .collect();
-        (disc, r)
-    }
-}
-
-/// An obstacle's bounding box (empty when its numbers are not finite).
-fn obstacle_bounds(o: &Obstacle) -> Bounds {
-    match o {
-        Obstacle::Circle { center, radius } => {
-            let mut b = Bounds::EMPTY;
-            b.add_disc(center[0], center[1], *radius);
-            b
-        }
-        _ => {
-            let outline = o.outline(4);
-            if outline.iter().all(|p| p[0].is_finite() && p[1].is_finite()) {
-                bounds_of(&outline)
-            } else {
-                Bounds::EMPTY
-            }
-        }
-    }
+    12.0 + 19.0 * ROW + 26.0 + 12.0
 }
 
 /// The title, on one line when it fits in `max_chars`, else the map's name
@@ -789,7 +1153,8 @@ fn title_lines(map: &Map, result: &RunResult, max_chars: usize) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::{run, RunOptions, Sample};
+    use crate::map::Obstacle;
+    use crate::sim::{run, RunOptions};
 
     fn maze_run() -> (Map, RobotDescription, RunResult) {
         let map = Map::load("maps/maze.toml").unwrap();
@@ -812,7 +1177,7 @@ mod tests {
         let png = render_run_png(&map, &robot, &result).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
         let img = decode(&png);
-        let plot = Plot::new(&map, &robot, &result).unwrap();
+        let plot = Plot::new(&map, &robot, &result, None).unwrap();
         assert_eq!((img.width(), img.height()), (plot.width, plot.height));
         assert!(img.width().max(img.height()) >= 1000 && img.width().max(img.height()) <= 1300);
         let states: Vec<State> = result.samples.iter().map(|s| s.state).collect();
@@ -856,6 +1221,7 @@ mod tests {
         let mut r = run(&cake, &RobotDescription::khepera_iii(), options).unwrap();
         r.map_name = map.display_name().to_string();
         r.outcome = Outcome::Timeout;
+        r.goals = vec![map.goal];
         r.samples.clear();
         r
     }
@@ -884,6 +1250,7 @@ mod tests {
             name: None,
             start: [0.0, 0.0, 0.0],
             goal: [0.0, 0.0],
+            robots: Vec::new(),
             obstacles: Vec::new(),
         };
         // No samples, start on the goal, no obstacles.
@@ -980,6 +1347,80 @@ mod tests {
             .iter()
             .all(|l| l.chars().count() <= 40 && l.is_ascii()));
         decode(&render_run_png(&map, &robot, &result).unwrap());
+    }
+
+    /// Two robots on maps/a.toml, one above the other, with their own goals.
+    pub(super) fn two_robots() -> (Map, RobotDescription, RunResult) {
+        use crate::sim::{RobotSpec, Simulation};
+        let map = Map::load("maps/a.toml").unwrap();
+        let robot = RobotDescription::khepera_iii();
+        let spec = |start: Pose, goal: [f64; 2]| RobotSpec {
+            description: robot.clone(),
+            start,
+            goal,
+        };
+        let specs = [
+            spec(Pose::new(0.0, 0.0, 0.0), map.goal),
+            spec(Pose::new(0.0, 1.6, 0.0), [1.5, 1.6]),
+        ];
+        let options = RunOptions {
+            max_time_s: 20.0,
+            ..RunOptions::default()
+        };
+        let result = Simulation::with_robots(&map, &specs, options)
+            .unwrap()
+            .run(true);
+        (map, robot, result)
+    }
+
+    /// Pixels within `r` px of `(x, y)` that satisfy `keep`.
+    pub(super) fn count_near(
+        img: &image::RgbaImage,
+        (x, y): (f32, f32),
+        r: f32,
+        keep: impl Fn([u8; 3]) -> bool,
+    ) -> usize {
+        let (x0, x1) = (
+            (x - r).max(0.0) as u32,
+            ((x + r) as u32).min(img.width() - 1),
+        );
+        let (y0, y1) = (
+            (y - r).max(0.0) as u32,
+            ((y + r) as u32).min(img.height() - 1),
+        );
+        (y0..=y1)
+            .flat_map(|py| (x0..=x1).map(move |px| (px, py)))
+            .filter(|&(px, py)| (px as f32 - x).hypot(py as f32 - y) <= r)
+            .filter(|&(px, py)| {
+                let p = img.get_pixel(px, py).0;
+                keep([p[0], p[1], p[2]])
+            })
+            .count()
+    }
+
+    #[test]
+    fn every_robot_is_drawn_at_its_start_and_its_goal() {
+        let (map, robot, result) = two_robots();
+        assert_eq!(goals_of(&map, &result), vec![map.goal, [1.5, 1.6]]);
+        let plot = Plot::new(&map, &robot, &result, None).unwrap();
+        assert_eq!(plot.tracks.len(), 2);
+        let img = decode(&render_run_png(&map, &robot, &result).unwrap());
+        let body_px = (plot.body.radius_m * plot.proj.ppm()) as f32;
+        for (track, goal) in plot.tracks.iter().zip(&plot.goals) {
+            let start = track.start.unwrap();
+            // The hollow outline at the start.
+            let dark = count_near(&img, plot.px([start.x, start.y]), body_px + 2.0, |p| {
+                p.iter().all(|&v| v < 110)
+            });
+            assert!(dark > 30, "start {start:?}: {dark} dark pixels");
+            let green = count_near(&img, plot.px(*goal), 12.0, |p| p == GOAL);
+            assert!(green > 10, "goal {goal:?}: {green}");
+            // Each robot's own path leaves its start.
+            let blue = count_near(&img, plot.px([start.x + 0.1, start.y]), 4.0, |p| {
+                p == state_color(State::GoToGoal)
+            });
+            assert!(blue > 0, "no path by {start:?}");
+        }
     }
 
     /// Writes the plots of the shipped maps to the temporary directory, to look at.

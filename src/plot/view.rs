@@ -154,7 +154,13 @@ impl View {
     /// lie within a few metres of it; `None` when `core` has no finite
     /// point or the numbers overflow.
     pub fn frame(core: &Bounds, context: &[Bounds]) -> Option<View> {
-        if !core.is_finite() {
+        Self::frame_sized(core, context, PLOT_LONG_PX)
+    }
+
+    /// As [`View::frame`], with the plot area `long_px` pixels along its
+    /// longer side.
+    pub fn frame_sized(core: &Bounds, context: &[Bounds], long_px: f64) -> Option<View> {
+        if !(core.is_finite() && long_px.is_finite() && long_px >= 1.0) {
             return None;
         }
         let size = core.width().max(core.height());
@@ -176,12 +182,12 @@ impl View {
         if h > MAX_TALL * w {
             w = h / MAX_TALL;
         }
-        let ppm = PLOT_LONG_PX / w.max(h);
+        let ppm = long_px / w.max(h);
         if !(ppm.is_finite() && ppm > 0.0 && w.is_finite() && h.is_finite()) {
             return None;
         }
-        let w_px = (w * ppm).round().clamp(1.0, PLOT_LONG_PX);
-        let h_px = (h * ppm).round().clamp(1.0, PLOT_LONG_PX);
+        let w_px = (w * ppm).round().clamp(1.0, long_px);
+        let h_px = (h * ppm).round().clamp(1.0, long_px);
         b = b.resized(w_px / ppm, h_px / ppm);
         if !b.is_finite() {
             return None;

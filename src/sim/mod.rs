@@ -13,7 +13,7 @@ use crate::controllers::Command;
 use crate::geometry::{normalize_angle, Pose};
 use crate::hal::RobotDescription;
 use crate::map::Map;
-use crate::supervisor::{Headings, State, Supervisor, SupervisorError};
+use crate::supervisor::{Headings, State, Supervisor};
 use crate::world::{SimRobot, World, WorldError};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -53,8 +53,8 @@ pub enum Outcome {
     Collision,
     /// Time ran out.
     Timeout,
-    /// The supervisor stopped the robot because a controller produced a
-    /// non-finite command.
+    /// The supervisor stopped the robot on a fault: a controller produced
+    /// a non-finite command, or a sensor an impossible reading.
     Fault,
 }
 
@@ -146,6 +146,8 @@ pub struct RunResult {
     pub final_distance_to_goal_m: f64,
     /// Each robot's result, in map order.
     pub robots: Vec<RobotResult>,
+    /// Each robot's goal (world frame, m), in map order.
+    pub goals: Vec<[f64; 2]>,
     /// Every robot's state at every step while it was running, from step 0,
     /// ordered by step, then robot (empty when not recorded).
     pub samples: Vec<Sample>,
@@ -271,23 +273,30 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// A simulation of `robot` at the map's start, heading for its goal, at step 0.
+    /// A simulation of the map's robots (its `start` and `goal`, or each of
+    /// its `[[robots]]`), every one a `robot`, at step 0.
     ///
     /// # Errors
     /// [`SimError`] when the world cannot be built or the options are not
     /// positive and finite.
     pub fn new(map: &Map, robot: &RobotDescription, options: RunOptions) -> Result<Self, SimError> {
-        let [x, y, theta] = map.start;
-        let spec = RobotSpec {
-            description: robot.clone(),
-            start: Pose::new(x, y, theta),
-            goal: map.goal,
-        };
-        Self::with_robots(map, &[spec], options)
+        let specs: Vec<RobotSpec> = map
+            .placements()
+            .iter()
+            .map(|p| {
+                let [x, y, theta] = p.start;
+                RobotSpec {
+                    description: robot.clone(),
+                    start: Pose::new(x, y, theta),
+                    goal: p.goal,
+                }
+            })
+            .collect();
+        Self::with_robots(map, &specs, options)
     }
 
-    /// A simulation of several robots on `map`'s obstacles (the map's own
-    /// start and goal are not used), at step 0.
+    /// A simulation of these robots on `map`'s obstacles (the map's own
+    /// robots are not used), at step 0.
     ///
     /// # Errors
     /// As [`Simulation::new`].
@@ -404,7 +413,7 @@ impl Simulation {
                         agent.outcome = Some((Outcome::Goal, step));
                     }
                 }
-                Err(SupervisorError::NonFiniteCommand(_)) | Err(SupervisorError::Hardware(_)) => {
+                Err(_) => {
                     agent.outcome = Some((Outcome::Fault, step));
                 }
             }
@@ -543,6 +552,7 @@ impl Simulation {
                 .iter()
                 .map(|r| r.final_distance_to_goal_m)
                 .fold(0.0, f64::max),
+            goals: self.agents.iter().map(|a| a.goal).collect(),
             robots,
             samples,
         }

@@ -81,11 +81,21 @@ impl SupervisorConfig {
 #[derive(Debug, Clone, PartialEq)]
 pub enum SupervisorError<E> {
     /// Reading a sensor or encoder, or setting the drive, failed. The
-    /// supervisor has tried to stop the wheels.
+    /// supervisor has tried to stop the wheels (a failed drive command is
+    /// followed by a stop request).
     Hardware(E),
     /// A controller produced a non-finite command (e.g. from a non-finite
     /// sensor distance). The wheels were told to stop instead.
     NonFiniteCommand(Command),
+    /// A sensor reported a reading its response curve cannot produce (an
+    /// infrared reading below the "nothing in range" floor, say): a broken
+    /// sensor or bus. The wheels were told to stop.
+    ImplausibleReading {
+        /// Which sensor (index in the robot description).
+        sensor: usize,
+        /// What it read.
+        reading: u32,
+    },
 }
 
 impl<E: fmt::Debug> fmt::Display for SupervisorError<E> {
@@ -96,6 +106,10 @@ impl<E: fmt::Debug> fmt::Display for SupervisorError<E> {
                 f,
                 "controller produced a non-finite command (v = {}, omega = {}); wheels stopped",
                 c.v_m_s, c.omega_rad_s
+            ),
+            SupervisorError::ImplausibleReading { sensor, reading } => write!(
+                f,
+                "sensor {sensor} read {reading}, which it cannot produce; wheels stopped"
             ),
         }
     }
@@ -234,7 +248,7 @@ impl Supervisor {
         self.time_s += dt_s;
         if let Err(e) = self.sense(robot) {
             let _ = robot.set_wheel_drive_rates(0.0, 0.0);
-            return Err(SupervisorError::Hardware(e));
+            return Err(e);
         }
         self.update_headings();
         self.update_state();
@@ -270,9 +284,11 @@ impl Supervisor {
             omega_rad_s: raw.omega_rad_s.clamp(-self.omega_max, self.omega_max),
         };
         let rates = self.unicycle_to_differential(command);
-        robot
-            .set_wheel_drive_rates(rates[0], rates[1])
-            .map_err(SupervisorError::Hardware)?;
+        if let Err(e) = robot.set_wheel_drive_rates(rates[0], rates[1]) {
+            // The command may or may not have reached the motors: ask for a stop.
+            let _ = robot.set_wheel_drive_rates(0.0, 0.0);
+            return Err(SupervisorError::Hardware(e));
+        }
         Ok(LoopReport {
             state: self.state,
             command,
@@ -289,16 +305,23 @@ impl Supervisor {
     }
 
     /// Sensor distances, detections, obstacle points, and odometry.
-    fn sense<R: Robot>(&mut self, robot: &mut R) -> Result<(), R::Error> {
-        robot.read_proximity_sensors(&mut self.readings)?;
+    fn sense<R: Robot>(&mut self, robot: &mut R) -> Result<(), SupervisorError<R::Error>> {
+        robot
+            .read_proximity_sensors(&mut self.readings)
+            .map_err(SupervisorError::Hardware)?;
         let p = &mut self.perception;
         for (i, (&reading, response)) in self.readings.iter().zip(&self.responses).enumerate() {
+            if !response.plausible(reading) {
+                return Err(SupervisorError::ImplausibleReading { sensor: i, reading });
+            }
             let d = response.distance(reading);
             p.distances_m[i] = d;
             p.detections[i] = response.detects(d);
             p.obstacle_points[i] = self.placements[i].transform_point(Vector2::new(d, 0.0));
         }
-        let ticks = robot.read_wheel_encoders()?;
+        let ticks = robot
+            .read_wheel_encoders()
+            .map_err(SupervisorError::Hardware)?;
         self.odometry.update(ticks);
         Ok(())
     }

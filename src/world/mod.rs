@@ -25,8 +25,8 @@ use crate::map::{Map, Obstacle};
 use parry2d_f64::bounding_volume::{Aabb, BoundingVolume};
 use rapier2d_f64::prelude::{
     ActiveCollisionTypes, BroadPhaseBvh, BroadPhasePairEvent, Collider, ColliderBuilder,
-    ColliderHandle, ColliderSet, IntegrationParameters, NarrowPhase, QueryFilter, RigidBodyBuilder,
-    RigidBodySet, Vector,
+    ColliderHandle, ColliderSet, CollisionPipeline, IntegrationParameters, IslandManager,
+    NarrowPhase, QueryFilter, RigidBodyBuilder, RigidBodySet, Vector,
 };
 use rayon::prelude::*;
 
@@ -104,15 +104,17 @@ impl World {
         }
     }
 
-    /// The world of `map` with one `robot` at the map's start pose,
+    /// The world of `map` with a `robot` at each of the map's start poses,
     /// collision detection run and the sensors read once.
     ///
     /// # Errors
     /// [`WorldError`] for an obstacle or robot rapier cannot represent.
     pub fn from_map(map: &Map, robot: &RobotDescription) -> Result<Self, WorldError> {
         let mut world = World::with_obstacles(&map.obstacles)?;
-        let [x, y, theta] = map.start;
-        world.add_robot(robot.clone(), Pose::new(x, y, theta))?;
+        for p in map.placements() {
+            let [x, y, theta] = p.start;
+            world.add_robot(robot.clone(), Pose::new(x, y, theta))?;
+        }
         world.refresh();
         Ok(world)
     }
@@ -207,6 +209,21 @@ impl World {
     /// anything (after building or editing the world).
     pub fn refresh(&mut self) {
         self.update_broad_phase();
+        // Rapier flags new colliders as changed (parent, shape...) until a
+        // pipeline acknowledges the user's changes, and a collider still
+        // flagged with a new parent is re-inserted into the BVH at every
+        // update. Now that our two BVHs hold them, let rapier's collision
+        // pipeline acknowledge the changes once, on scratch structures.
+        CollisionPipeline::new().step(
+            0.0,
+            &mut IslandManager::new(),
+            &mut BroadPhaseBvh::new(),
+            &mut NarrowPhase::new(),
+            &mut self.bodies,
+            &mut self.colliders,
+            &(),
+            &(),
+        );
         self.detect_collisions();
         self.update_sensors();
     }
@@ -273,16 +290,22 @@ impl World {
         }
     }
 
-    /// Marks every moving robot whose body now overlaps another solid,
-    /// with rapier's narrow-phase intersection test on the solids the
-    /// broad phase finds around it. Returns whether one did.
-    fn detect_collisions(&mut self) -> bool {
+    /// The solids for queries, and the robots to update from them.
+    fn scene_and_robots(&mut self) -> (Scene<'_>, &mut [SimRobot]) {
         let scene = Scene {
             indexes: [&self.obstacle_index, &self.robot_index],
             narrow_phase: &self.narrow_phase,
             bodies: &self.bodies,
             colliders: &self.colliders,
         };
+        (scene, &mut self.robots)
+    }
+
+    /// Marks every moving robot whose body now overlaps another solid,
+    /// with rapier's narrow-phase intersection test on the solids the
+    /// broad phase finds around it. Returns whether one did.
+    fn detect_collisions(&mut self) -> bool {
+        let (scene, robots) = self.scene_and_robots();
         let check = |robot: &mut SimRobot| {
             if !robot.moving() {
                 return false;
@@ -291,13 +314,13 @@ impl World {
             robot.collided |= hit;
             hit
         };
-        if self.robots.len() >= PARALLEL_FROM {
-            self.robots
+        if robots.len() >= PARALLEL_FROM {
+            robots
                 .par_iter_mut()
                 .map(check)
                 .reduce(|| false, |a, b| a | b)
         } else {
-            self.robots.iter_mut().map(check).fold(false, |a, b| a | b)
+            robots.iter_mut().map(check).fold(false, |a, b| a | b)
         }
     }
 
@@ -305,21 +328,16 @@ impl World {
     /// query of the box around a robot's beams finds the few colliders
     /// they can reach; each ray is then cast against those alone.
     fn update_sensors(&mut self) {
-        let scene = Scene {
-            indexes: [&self.obstacle_index, &self.robot_index],
-            narrow_phase: &self.narrow_phase,
-            bodies: &self.bodies,
-            colliders: &self.colliders,
-        };
+        let (scene, robots) = self.scene_and_robots();
         let sense = |robot: &mut SimRobot| {
             if robot.moving() {
                 robot.sense(&scene);
             }
         };
-        if self.robots.len() >= PARALLEL_FROM {
-            self.robots.par_iter_mut().for_each(sense);
+        if robots.len() >= PARALLEL_FROM {
+            robots.par_iter_mut().for_each(sense);
         } else {
-            self.robots.iter_mut().for_each(sense);
+            robots.iter_mut().for_each(sense);
         }
     }
 
@@ -332,10 +350,19 @@ impl World {
         let robot = self.robots.get(index)?;
         let own = self.colliders.get(robot.collider)?;
         let own_aabb = own.compute_aabb();
+        // The body is no further from anything than its centre is, and the
+        // BVH finds the solid nearest a point without visiting the rest:
+        // that bounds the search, however far `below_m` reaches.
+        let below_m = if below_m.is_finite() {
+            below_m
+        } else {
+            let centre = own.position().translation;
+            self.scene().nearest_to_point(centre, robot.collider) + 1e-9
+        };
         let reach = if below_m.is_finite() {
             below_m.max(0.0)
         } else {
-            1e12
+            0.0
         };
         let mut best = below_m;
         let mut found = None;
@@ -424,6 +451,24 @@ impl Scene<'_> {
         }
     }
 
+    /// The distance from `point` to the nearest collider but `exclude`
+    /// (infinite when there is none).
+    pub(crate) fn nearest_to_point(&self, point: Vector, exclude: ColliderHandle) -> f64 {
+        let mut best = f64::INFINITY;
+        for index in self.indexes {
+            let query = index.as_query_pipeline(
+                self.narrow_phase.query_dispatcher(),
+                self.bodies,
+                self.colliders,
+                QueryFilter::default().exclude_collider(exclude),
+            );
+            if let Some((_, p)) = query.project_point(point, best, true) {
+                best = best.min((p.point - point).length());
+            }
+        }
+        best
+    }
+
     /// Whether collider `own` overlaps any other solid: exactly the test
     /// rapier's narrow phase runs for a sensor pair, on the candidates the
     /// broad phase finds.
@@ -474,6 +519,7 @@ mod tests {
             name: None,
             start: [0.0; 3],
             goal: [2.0, 0.0],
+            robots: Vec::new(),
             obstacles: vec![Obstacle::Rectangle {
                 center: [0.074 + distance + 0.05, 0.0],
                 size: [0.1, 1.0],
