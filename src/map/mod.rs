@@ -206,7 +206,38 @@ impl Obstacle {
     }
 
     /// What is wrong with the obstacle's numbers, if anything.
+    /// Checks the obstacle's numbers (finite, positive sizes, within
+    /// [`MAX_COORDINATE_M`], a convex polygon of distinct corners).
+    ///
+    /// # Errors
+    /// A sentence saying what is wrong.
+    pub fn check(&self) -> Result<(), String> {
+        self.problem().map_or(Ok(()), Err)
+    }
+
+    /// What is wrong with the obstacle, if anything, the simulator included.
     fn problem(&self) -> Option<String> {
+        self.numbers_problem().or_else(|| {
+            // The last word is the simulator's: whatever it cannot make a shape of is refused here.
+            crate::world::collider_problem(self).map(|e| {
+                format!(
+                    "the simulator cannot make a shape of this {}: {e}",
+                    self.shape_name()
+                )
+            })
+        })
+    }
+
+    fn shape_name(&self) -> &'static str {
+        match self {
+            Obstacle::Rectangle { .. } => "rectangle",
+            Obstacle::Circle { .. } => "circle",
+            Obstacle::Polygon { .. } => "polygon",
+        }
+    }
+
+    /// The checks on the numbers alone, without asking the simulator.
+    pub(crate) fn numbers_problem(&self) -> Option<String> {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         let within = |v: &[f64]| v.iter().all(|x| x.abs() <= MAX_COORDINATE_M);
         match self {
@@ -291,11 +322,7 @@ impl Obstacle {
                         sharp_corners(points)
                     ))
                 } else {
-                    // The last word is the simulator's: whatever it cannot make a shape of is refused here.
-                    crate::world::World::new()
-                        .add_obstacle(self)
-                        .err()
-                        .map(|e| format!("the simulator cannot make a shape of this polygon: {e}"))
+                    None
                 }
             }
         }

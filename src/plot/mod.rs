@@ -200,8 +200,10 @@ pub fn render_run_png(
 /// the follow-wall states the follow-wall heading, the wall as estimated
 /// (through its two points), the dashed stand-off line where the robot's
 /// centre should run ([`FollowWall::default`]'s 0.15 m from the wall), and
-/// the perpendicular to the wall labelled with its length. Headings are
+/// the perpendicular to the wall (its length in the legend). Headings are
 /// robot-frame vectors drawn at the true pose: where the robot steers.
+/// When the plot's scale leaves the robot small, a zoomed view of the
+/// snapshot sits below the legend (its extent dashed on the plot).
 ///
 /// Non-finite poses are skipped (the path breaks there); a run without
 /// samples shows the map, the start and the goal.

@@ -17,6 +17,7 @@
 mod obstacles;
 mod robot;
 
+pub(crate) use obstacles::collider_problem;
 pub use robot::SimRobot;
 
 use crate::geometry::Pose;

@@ -5,6 +5,12 @@ use rapier2d_f64::prelude::{Collider, ColliderBuilder, Pose, Vector};
 
 /// A fixed collider for `obstacle` (no parent body: it never moves).
 pub(super) fn collider(obstacle: &Obstacle) -> Result<Collider, String> {
+    // The same checks on the numbers as a map file gets: parry's convex
+    // hull panics on degenerate points, and non-finite shapes would poison
+    // the BVH.
+    if let Some(problem) = obstacle.numbers_problem() {
+        return Err(problem);
+    }
     let builder = match obstacle {
         Obstacle::Rectangle {
             center,
@@ -21,4 +27,9 @@ pub(super) fn collider(obstacle: &Obstacle) -> Result<Collider, String> {
         }
     };
     Ok(builder.build())
+}
+
+/// Why rapier cannot make a collider of `obstacle`, if it cannot.
+pub(crate) fn collider_problem(obstacle: &Obstacle) -> Option<String> {
+    collider(obstacle).err()
 }
