@@ -722,6 +722,20 @@ impl Palette {
                 }
             }
         }
+        // What moves over the paths (rays, outlines, arrows) blends with
+        // them: without these, a faint ray along a blue path would come out
+        // as the nearest entry, which may be another state's colour.
+        for over in [RAY_MISS, RAY_HIT, INK] {
+            for s in State::ALL {
+                let c = state_color(s);
+                for alpha in [0.25, 0.5, 0.75] {
+                    let m = mix(over, rgb(c[0], c[1], c[2]), alpha);
+                    if !colors.contains(&m) && !base.contains(&m) {
+                        colors.push(m);
+                    }
+                }
+            }
+        }
         colors.truncate(255 - base.len());
         colors.extend(&base);
         let dist = |a: Rgba, b: [i32; 3]| {
@@ -921,7 +935,22 @@ mod tests {
     #[test]
     fn the_palette_is_small_and_keeps_its_own_colours() {
         let p = Palette::new();
-        assert!(p.colors.len() <= 256);
+        assert!(p.colors.len() <= 255, "{}", p.colors.len());
+        // Room to spare: nothing was cut.
+        assert!(p.colors.len() < 250, "{}", p.colors.len());
+        // A faint ray over a blue path stays blue-ish, not another state's colour.
+        let blue = state_color(State::GoToGoal);
+        let over = mix(RAY_MISS, rgb(blue[0], blue[1], blue[2]), 0.5);
+        let mut out = [0u8; 4];
+        p.quantize(&over, &mut out);
+        for s in [State::SlideRight, State::SlideLeft, State::AvoidObstacles] {
+            let c = state_color(s);
+            for under in [WHITE, OBSTACLE_FILL] {
+                for a in [0.25, 0.5, 0.75] {
+                    assert_ne!(out, mix(rgb(c[0], c[1], c[2]), under, a), "{s}");
+                }
+            }
+        }
         let mut own = vec![
             WHITE,
             INK,
