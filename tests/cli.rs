@@ -140,3 +140,21 @@ fn an_unwritable_output_path_fails_before_simulating() {
         "not a directory",
     );
 }
+
+#[test]
+fn a_run_too_long_to_record_is_refused_before_it_starts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    fails_with(
+        &[
+            "run",
+            "--max-time",
+            "1e9",
+            "--map",
+            &format!("{MAPS}/box.toml"),
+        ],
+        &out,
+        "lower --max-time",
+    );
+    assert!(!out.exists());
+}

@@ -21,15 +21,17 @@
 
 use proptest::prelude::*;
 use proptest::sample::{select, Index};
+use proptest::strategy::BoxedStrategy;
 use proptest::test_runner::FileFailurePersistence;
 use sobot::hal::RobotDescription;
-use sobot::map::{Map, Obstacle};
+use sobot::map::{Map, Obstacle, RobotPlacement};
 use sobot::sim::{RunOptions, Simulation};
 use sobot::world::World;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-const SHIPPED: [&str; 7] = [
+const SHIPPED: [&str; 8] = [
+    include_str!("../maps/multi/crossing.toml"),
     include_str!("../maps/a.toml"),
     include_str!("../maps/box.toml"),
     include_str!("../maps/bread.toml"),
@@ -46,6 +48,7 @@ const TOKENS: &[&str] = &[
     "[[",
     "]]",
     "[[obstacles]]",
+    "[[robots]]",
     "[obstacles]",
     "{",
     "}",
@@ -153,7 +156,7 @@ const NUMBERS: &[&str] = &[
 
 /// A line of a map: `key = value` from the map's own keys and plausible
 /// values, a header, or a token.
-fn line() -> impl Strategy<Value = String> {
+fn line() -> BoxedStrategy<String> {
     const KEYS: &[&str] = &[
         "goal",
         "start",
@@ -165,6 +168,7 @@ fn line() -> impl Strategy<Value = String> {
         "radius",
         "points",
         "obstacles",
+        "robots",
     ];
     const VALUES: &[&str] = &[
         "\"circle\"",
@@ -195,9 +199,11 @@ fn line() -> impl Strategy<Value = String> {
     prop_oneof![
         6 => (select(KEYS), select(VALUES)).prop_map(|(k, v)| format!("{k} = {v}")),
         2 => Just("[[obstacles]]".to_string()),
+        1 => Just("[[robots]]".to_string()),
         1 => select(TOKENS).prop_map(str::to_string),
         1 => select(NUMBERS).prop_map(|n| format!("goal = [{n}, 0]")),
     ]
+    .boxed()
 }
 
 /// One edit to a map's bytes.
@@ -216,7 +222,7 @@ enum Mutation {
     FlipByte(Index, u8),
 }
 
-fn mutation() -> impl Strategy<Value = Mutation> {
+fn mutation() -> BoxedStrategy<Mutation> {
     prop_oneof![
         1 => (any::<Index>(), 1usize..40).prop_map(|(i, n)| Mutation::Delete(i, n)),
         1 => (any::<Index>(), select(TOKENS)).prop_map(|(i, t)| Mutation::Insert(i, t)),
@@ -228,6 +234,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         1 => any::<Index>().prop_map(Mutation::Truncate),
         1 => (any::<Index>(), any::<u8>()).prop_map(|(i, b)| Mutation::FlipByte(i, b)),
     ]
+    .boxed()
 }
 
 /// Applies `m` to `text` (bytes; the result may not be UTF-8 until the caller makes it so).
@@ -477,7 +484,7 @@ proptest! {
 }
 
 /// A float from the classes that break arithmetic, or an ordinary one.
-fn extreme() -> impl Strategy<Value = f64> {
+fn extreme() -> BoxedStrategy<f64> {
     prop_oneof![
         3 => select(vec![
             f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 1e308, -1e308, f64::MAX, f64::MIN,
@@ -489,18 +496,20 @@ fn extreme() -> impl Strategy<Value = f64> {
         2 => 0.0..0.3f64,
         1 => -1e6..1e6f64,
     ]
+    .boxed()
 }
 
-fn point() -> impl Strategy<Value = [f64; 2]> {
+fn point() -> BoxedStrategy<[f64; 2]> {
     prop_oneof![
         4 => [-3.0..3.0f64, -3.0..3.0f64],
         1 => [extreme(), extreme()],
     ]
+    .boxed()
 }
 
 /// Polygons: random points, regular ones (many corners, tiny or huge),
 /// repeated and collinear points.
-fn polygon() -> impl Strategy<Value = Vec<[f64; 2]>> {
+fn polygon() -> BoxedStrategy<Vec<[f64; 2]>> {
     prop_oneof![
         3 => prop::collection::vec(point(), 0..10),
         3 => (3usize..300, prop_oneof![Just(1e-9), Just(1e-3), 0.01..2.0f64, Just(1e5), Just(1e6)], point(), any::<bool>())
@@ -524,10 +533,11 @@ fn polygon() -> impl Strategy<Value = Vec<[f64; 2]>> {
             }).collect()
         }),
     ]
+    .boxed()
 }
 
 /// A sane obstacle, mostly away from the start (the robot sits at the origin).
-fn sane_obstacle() -> impl Strategy<Value = Obstacle> {
+fn sane_obstacle() -> BoxedStrategy<Obstacle> {
     let center = [-3.0..3.0f64, -3.0..3.0f64];
     prop_oneof![
         (center.clone(), [0.01..1.0f64, 0.01..1.0f64], -7.0..7.0f64).prop_map(
@@ -550,10 +560,11 @@ fn sane_obstacle() -> impl Strategy<Value = Obstacle> {
             }
         }),
     ]
+    .boxed()
 }
 
 /// An obstacle with extreme numbers or a degenerate shape.
-fn extreme_obstacle() -> impl Strategy<Value = Obstacle> {
+fn extreme_obstacle() -> BoxedStrategy<Obstacle> {
     prop_oneof![
         (point(), [extreme(), extreme()], extreme()).prop_map(|(center, size, theta)| {
             Obstacle::Rectangle {
@@ -565,9 +576,23 @@ fn extreme_obstacle() -> impl Strategy<Value = Obstacle> {
         (point(), extreme()).prop_map(|(center, radius)| Obstacle::Circle { center, radius }),
         polygon().prop_map(|points| Obstacle::Polygon { points }),
     ]
+    .boxed()
 }
 
-fn extreme_map() -> impl Strategy<Value = Map> {
+/// One robot of a multi-robot map: mostly sane, sometimes extreme.
+fn robot() -> BoxedStrategy<RobotPlacement> {
+    (
+        prop_oneof![
+            6 => [-3.0..3.0f64, -3.0..3.0f64, -7.0..7.0f64],
+            1 => [extreme(), extreme(), extreme()],
+        ],
+        prop_oneof![6 => point(), 1 => [extreme(), extreme()]],
+    )
+        .prop_map(|(start, goal)| RobotPlacement { start, goal })
+        .boxed()
+}
+
+fn extreme_map() -> BoxedStrategy<Map> {
     let obstacle = prop_oneof![12 => sane_obstacle(), 1 => extreme_obstacle()];
     (
         prop::option::of(".{0,20}"),
@@ -578,14 +603,20 @@ fn extreme_map() -> impl Strategy<Value = Map> {
         ],
         prop_oneof![6 => point(), 1 => [extreme(), extreme()]],
         prop::collection::vec(obstacle, 0..16),
+        prop_oneof![
+            3 => Just(Vec::new()),
+            1 => prop::collection::vec(robot(), 1..5),
+        ],
     )
-        .prop_map(|(name, start, goal, obstacles)| Map {
+        .prop_map(|(name, start, goal, obstacles, robots)| Map {
             name,
-            start,
-            goal,
-            robots: Vec::new(),
+            // On a map of several robots, the top-level start and goal are the first robot's.
+            start: robots.first().map_or(start, |r: &RobotPlacement| r.start),
+            goal: robots.first().map_or(goal, |r: &RobotPlacement| r.goal),
+            robots,
             obstacles,
         })
+        .boxed()
 }
 
 proptest! {
@@ -643,8 +674,7 @@ proptest! {
 /// near `f64::MAX`. `World::from_map` hands obstacles to it unchecked, so these
 /// maps, which [`Map::validate`] refuses, panic there.
 #[test]
-#[ignore = "known panics in World::from_map (parry convex hull) for maps Map::validate refuses; see RELIABILITY.md"]
-fn known_world_panics_on_maps_that_validation_refuses() {
+fn regression_world_refuses_polygons_parry_cannot_hull_instead_of_panicking() {
     let robot = RobotDescription::khepera_iii();
     let polygons = [
         vec![],

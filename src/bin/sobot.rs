@@ -141,6 +141,9 @@ struct RunArgs {
     snapshot_at: Option<f64>,
 }
 
+/// The most robot-steps `sobot run` records (about 2.5 GB).
+const MAX_RECORDED_SAMPLES: u64 = 5_000_000;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -190,6 +193,18 @@ fn run(args: &RunArgs) -> Result<()> {
     };
     let simulation = Simulation::new(&map, &robot, options)
         .with_context(|| format!("{}", args.map.display()))?;
+    // `run` keeps every robot's every step for the CSV, the plot and the
+    // GIF (about half a kilobyte each): refuse what would not fit.
+    let samples =
+        (map.placements().len() as u64).saturating_mul(options.max_steps().saturating_add(1));
+    if samples > MAX_RECORDED_SAMPLES {
+        bail!(
+            "{}: {} robots for up to {} steps would record {samples} samples, more than the {MAX_RECORDED_SAMPLES}              `sobot run` keeps in memory; lower --max-time, or use `sobot batch`, which records nothing",
+            args.map.display(),
+            map.placements().len(),
+            options.max_steps()
+        );
+    }
     prepare_output_dir(&args.out)?;
 
     let result = simulation.run(true);

@@ -184,24 +184,33 @@ impl Obstacle {
         }
     }
 
-    /// Whether the obstacle overlaps (or touches) the convex polygon `body`,
-    /// world frame. The obstacle must be valid ([`Map::validate`]).
-    fn overlaps_convex(&self, body: &[[f64; 2]]) -> bool {
-        let [bx0, by0, bx1, by1] = bounding_box(body);
-        let apart = |[x0, y0, x1, y1]: [f64; 4]| x1 < bx0 || bx1 < x0 || y1 < by0 || by1 < y0;
+    /// The obstacle's axis-aligned bounding box `[min_x, min_y, max_x, max_y]`.
+    fn bounding_box(&self) -> [f64; 4] {
         match self {
-            Obstacle::Circle { center, radius } => {
-                let (x, y, r) = (center[0], center[1], *radius);
-                !apart([x - r, y - r, x + r, y + r])
-                    && convex_polygon_overlaps_circle(body, *center, r)
+            Obstacle::Circle { center, radius } => [
+                center[0] - radius,
+                center[1] - radius,
+                center[0] + radius,
+                center[1] + radius,
+            ],
+            Obstacle::Rectangle {
+                center,
+                size,
+                theta,
+            } => {
+                let (s, c) = theta.sin_cos();
+                let (hw, hh) = (size[0] / 2.0, size[1] / 2.0);
+                let (ex, ey) = (c.abs() * hw + s.abs() * hh, s.abs() * hw + c.abs() * hh);
+                // Widened by a hair so that rounding never splits a touching pair.
+                let (ex, ey) = (ex * (1.0 + 1e-12), ey * (1.0 + 1e-12));
+                [
+                    center[0] - ex,
+                    center[1] - ey,
+                    center[0] + ex,
+                    center[1] + ey,
+                ]
             }
-            Obstacle::Polygon { points } => {
-                !apart(bounding_box(points)) && convex_polygons_overlap_fast(points, body)
-            }
-            Obstacle::Rectangle { .. } => {
-                let corners = self.outline(0);
-                !apart(bounding_box(&corners)) && convex_polygons_overlap_fast(&corners, body)
-            }
+            Obstacle::Polygon { points } => bounding_box(points),
         }
     }
 
@@ -327,6 +336,101 @@ impl Obstacle {
             }
         }
     }
+}
+
+/// Whether two boxes `[min_x, min_y, max_x, max_y]` overlap or touch.
+fn boxes_meet(a: [f64; 4], b: [f64; 4]) -> bool {
+    a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
+}
+
+/// The most exact shape tests [`Map::validate`] makes between robots'
+/// start poses and obstacles before it gives up (about ten seconds' worth).
+const MAX_START_TESTS: u64 = 500_000_000;
+
+/// The first `(robot, obstacle)` pair, in robot order and then obstacle
+/// order, whose shapes overlap at the start; `Err` when that would take
+/// more than `budget` exact tests.
+///
+/// Each robot is binned in a grid of cells the size of the largest body,
+/// by the corner of its bounding box, so that each obstacle is tested only
+/// against the robots whose boxes its own box meets: a map of 100,000
+/// robots and 100,000 small obstacles is checked in about a second, not
+/// the hours that testing every pair would take. Only obstacles whose
+/// boxes cover many robots without touching them (long diagonal walls
+/// through a crowd) cost more, hence the budget.
+fn first_start_overlap(
+    obstacles: &[Obstacle],
+    bodies: &[Vec<[f64; 2]>],
+    budget: u64,
+) -> Result<Option<(usize, usize)>, ()> {
+    use std::collections::BTreeMap;
+    let boxes: Vec<[f64; 4]> = bodies.iter().map(|b| bounding_box(b)).collect();
+    let cell = boxes
+        .iter()
+        .map(|b| (b[2] - b[0]).max(b[3] - b[1]))
+        .fold(1e-3, f64::max);
+    // Coordinates are within ±MAX_COORDINATE_M and cells at least 1 mm, so the indices fit easily.
+    let index = |v: f64| (v / cell).floor() as i64;
+    let mut grid: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
+    for (r, b) in boxes.iter().enumerate() {
+        grid.entry((index(b[0]), index(b[1]))).or_default().push(r);
+    }
+    let mut best: Option<(usize, usize)> = None;
+    let mut tests = 0u64;
+    for (o, obstacle) in obstacles.iter().enumerate() {
+        let ob = obstacle.bounding_box();
+        // A body no wider than a cell whose box starts in the cell before can reach into
+        // this one; one more cell covers rounding.
+        let (i0, i1, j0, j1) = (
+            index(ob[0]) - 2,
+            index(ob[2]),
+            index(ob[1]) - 2,
+            index(ob[3]),
+        );
+        let corners = match obstacle {
+            Obstacle::Rectangle { .. } => obstacle.outline(0),
+            _ => Vec::new(),
+        };
+        let mut test = |r: usize| {
+            if best.is_some_and(|b| b <= (r, o)) || !boxes_meet(ob, boxes[r]) {
+                return;
+            }
+            tests += 1;
+            let body = &bodies[r];
+            let overlaps = match obstacle {
+                Obstacle::Circle { center, radius } => {
+                    convex_polygon_overlaps_circle(body, *center, *radius)
+                }
+                Obstacle::Polygon { points } => convex_polygons_overlap_fast(points, body),
+                Obstacle::Rectangle { .. } => convex_polygons_overlap_fast(&corners, body),
+            };
+            if overlaps {
+                best = Some((r, o));
+            }
+        };
+        let cells = (i1 - i0 + 1) as f64 * (j1 - j0 + 1) as f64;
+        if cells <= grid.len() as f64 {
+            for i in i0..=i1 {
+                for j in j0..=j1 {
+                    for &r in grid.get(&(i, j)).map_or(&[][..], Vec::as_slice) {
+                        test(r);
+                    }
+                }
+            }
+        } else {
+            for (&(i, j), robots) in &grid {
+                if (i0..=i1).contains(&i) && (j0..=j1).contains(&j) {
+                    for &r in robots {
+                        test(r);
+                    }
+                }
+            }
+        }
+        if tests > budget {
+            return Err(());
+        }
+    }
+    Ok(best)
 }
 
 /// The shortest distance between neighbouring corners the simulator accepts (m).
@@ -895,24 +999,30 @@ impl Map {
                     .collect()
             })
             .collect();
-        for (r, body) in bodies.iter().enumerate() {
-            if let Some(i) = self.obstacles.iter().position(|o| o.overlaps_convex(body)) {
-                let whose = if several {
-                    format!("robot {r}")
-                } else {
-                    "the robot".to_string()
-                };
-                return Err(invalid(
-                    format!("obstacle {i}"),
-                    obstacle_at(i),
-                    format!(
-                        "overlaps {whose} at its start pose {} (the {} reaches {:.3} m from its centre); move the obstacle or the start",
-                        show(&placements[r].start),
-                        robot.name,
-                        robot.body_radius_m()
-                    ),
-                ));
-            }
+        let overlap = first_start_overlap(&self.obstacles, &bodies, MAX_START_TESTS).map_err(|()| MapError::TooLarge {
+            path: path.to_path_buf(),
+            message: format!(
+                "checking the robots' start poses against the obstacles needs more than {MAX_START_TESTS} shape tests \
+                 (obstacles whose bounding boxes cover many robots, such as long diagonal walls through a crowd); \
+                 split such obstacles or use fewer robots"
+            ),
+        })?;
+        if let Some((r, i)) = overlap {
+            let whose = if several {
+                format!("robot {r}")
+            } else {
+                "the robot".to_string()
+            };
+            return Err(invalid(
+                format!("obstacle {i}"),
+                obstacle_at(i),
+                format!(
+                    "overlaps {whose} at its start pose {} (the {} reaches {:.3} m from its centre); move the obstacle or the start",
+                    show(&placements[r].start),
+                    robot.name,
+                    robot.body_radius_m()
+                ),
+            ));
         }
         // Robots that touch at the start: sweep along x, so that a crowd
         // of thousands is checked in n log n, not n².
@@ -1436,6 +1546,96 @@ points = [[2.0, 0.5], [2.2, 0.5], [2.1, 0.7]]
             sharp_corners(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 1.0]]),
             3,
             "a collinear corner is not sharp"
+        );
+    }
+
+    #[test]
+    fn the_start_overlap_search_finds_what_testing_every_pair_finds() {
+        // A small deterministic generator: robots and obstacles of all shapes, often touching.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let body = RobotDescription::khepera_iii().body;
+        let (mut found, mut near_misses) = (0, 0);
+        for round in 0..60 {
+            let spread = [2.0, 10.0, 40.0][round % 3];
+            let bodies: Vec<Vec<[f64; 2]>> = (0..10)
+                .map(|_| {
+                    let pose = Pose::new(spread * unit(), spread * unit(), 7.0 * unit());
+                    body.iter()
+                        .map(|v| pose.transform_point(nalgebra::Vector2::from(*v)).into())
+                        .collect()
+                })
+                .collect();
+            let obstacles: Vec<Obstacle> = (0..20)
+                .map(|k| {
+                    let center = [spread * unit(), spread * unit()];
+                    let size = 0.01 + [0.03, 0.3, 3.0][(k / 3) % 3] * unit();
+                    match k % 3 {
+                        0 => Obstacle::Circle {
+                            center,
+                            radius: size,
+                        },
+                        1 => Obstacle::Rectangle {
+                            center,
+                            size: [size, 0.02],
+                            theta: 7.0 * unit(),
+                        },
+                        _ => Obstacle::Polygon {
+                            points: vec![
+                                center,
+                                [center[0] + size, center[1]],
+                                [center[0], center[1] + size],
+                            ],
+                        },
+                    }
+                })
+                .collect();
+            let brute = (0..bodies.len()).find_map(|r| {
+                obstacles
+                    .iter()
+                    .position(|o| match o {
+                        Obstacle::Circle { center, radius } => {
+                            convex_polygon_overlaps_circle(&bodies[r], *center, *radius)
+                        }
+                        Obstacle::Polygon { points } => {
+                            convex_polygons_overlap_fast(points, &bodies[r])
+                        }
+                        Obstacle::Rectangle { .. } => {
+                            convex_polygons_overlap_fast(&o.outline(0), &bodies[r])
+                        }
+                    })
+                    .map(|i| (r, i))
+            });
+            found += brute.is_some() as usize;
+            assert_eq!(
+                first_start_overlap(&obstacles, &bodies, u64::MAX),
+                Ok(brute),
+                "round {round}"
+            );
+            let near = obstacles.iter().any(|o| {
+                bodies
+                    .iter()
+                    .any(|b| boxes_meet(o.bounding_box(), bounding_box(b)))
+            });
+            if brute.is_none() && near {
+                // Boxes that meet without the shapes touching cost exact tests: over a budget of 0.
+                assert_eq!(
+                    first_start_overlap(&obstacles, &bodies, 0),
+                    Err(()),
+                    "round {round}"
+                );
+                near_misses += 1;
+            }
+        }
+        assert!(near_misses > 0, "no round tests the budget");
+        assert!(
+            (10..60).contains(&found),
+            "{found} of 60 rounds overlap: the test needs both kinds"
         );
     }
 
