@@ -269,12 +269,21 @@ pub fn run_batch(
         .filter(|j| !kept.contains_key(&j.name))
         .collect();
 
-    // Load (or generate) and check every map before simulating any.
-    let maps: Vec<(&Job, Map)> = todo
-        .iter()
-        .map(|j| j.map(robot).map(|m| (*j, m)))
-        .collect::<Result<_, _>>()?;
-    for (job, map) in &maps {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads)
+        .build()
+        .map_err(|e| BatchError::Usage(format!("cannot start worker threads: {e}")))?;
+    // Load (or generate) and check every map before simulating any, in
+    // parallel; the first bad map in name order is the one reported.
+    let loaded: Vec<Result<Map, MapError>> =
+        pool.install(|| todo.par_iter().map(|j| j.map(robot)).collect());
+    let mut maps: Vec<(&Job, Map)> = Vec::with_capacity(loaded.len());
+    for (job, map) in todo.iter().zip(loaded) {
+        maps.push((job, map?));
+    }
+    // The run options are the same for every map: checking them once is enough
+    // (a map that loads always builds a world).
+    if let Some((job, map)) = maps.first() {
         Simulation::new(map, robot, options.run).map_err(|source| BatchError::Sim {
             map: job.name.clone(),
             source,
@@ -296,10 +305,6 @@ pub fn run_batch(
         .map_err(io_error(results))?;
     let sink = Mutex::new(file);
 
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads)
-        .build()
-        .map_err(|e| BatchError::Usage(format!("cannot start worker threads: {e}")))?;
     let threads = pool.current_num_threads();
     let total = maps.len();
     let done = std::sync::atomic::AtomicUsize::new(0);

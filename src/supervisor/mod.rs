@@ -148,7 +148,13 @@ pub struct Headings {
 pub struct Supervisor {
     config: SupervisorConfig,
     responses: Vec<SensorResponse>,
-    placements: Vec<Pose>,
+    /// Each sensor's mount in the robot frame, with its rotation worked
+    /// out once: `(x, y, sin heading, cos heading)`.
+    mounts: Vec<[f64; 4]>,
+    /// Reading → distance for each sensor, tabulated once for infrared
+    /// sensors (the same formula, so the same bits, without a logarithm
+    /// per reading per loop); `None` where it is computed each time.
+    distance_tables: Vec<Option<std::sync::Arc<[f64]>>>,
     v_max: f64,
     omega_max: f64,
     wheel_radius_m: f64,
@@ -191,11 +197,12 @@ impl Supervisor {
         Supervisor {
             config,
             responses: robot.sensors.iter().map(|s| s.response).collect(),
-            placements: robot
+            mounts: robot
                 .sensors
                 .iter()
-                .map(|s| Pose::new(s.x_m, s.y_m, s.heading_rad))
+                .map(|s| [s.x_m, s.y_m, s.heading_rad.sin(), s.heading_rad.cos()])
                 .collect(),
+            distance_tables: distance_tables(&robot.sensors),
             v_max: robot.max_speed_m_s,
             omega_max: robot.max_turn_rate_rad_s,
             wheel_radius_m: robot.wheel_radius_m,
@@ -314,10 +321,15 @@ impl Supervisor {
             if !response.plausible(reading) {
                 return Err(SupervisorError::ImplausibleReading { sensor: i, reading });
             }
-            let d = response.distance(reading);
+            let d = match &self.distance_tables[i] {
+                Some(table) => table[reading as usize],
+                None => response.distance(reading),
+            };
             p.distances_m[i] = d;
             p.detections[i] = response.detects(d);
-            p.obstacle_points[i] = self.placements[i].transform_point(Vector2::new(d, 0.0));
+            // `Pose::transform_point` of (d, 0), with the rotation precomputed.
+            let [x, y, sin, cos] = self.mounts[i];
+            p.obstacle_points[i] = Vector2::new(cos * d - sin * 0.0 + x, sin * d + cos * 0.0 + y);
         }
         let ticks = robot
             .read_wheel_encoders()
@@ -432,6 +444,27 @@ impl Supervisor {
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
+}
+
+/// Reading → distance tables for the infrared sensors (one per distinct
+/// response, shared); other sensors compute theirs each loop.
+fn distance_tables(sensors: &[crate::hal::SensorPlacement]) -> Vec<Option<std::sync::Arc<[f64]>>> {
+    let mut made: Vec<(SensorResponse, std::sync::Arc<[f64]>)> = Vec::new();
+    sensors
+        .iter()
+        .map(|s| match s.response {
+            SensorResponse::Infrared(ir) if ir.max_reading <= 1 << 16 => {
+                if let Some((_, t)) = made.iter().find(|(r, _)| *r == s.response) {
+                    return Some(t.clone());
+                }
+                let table: std::sync::Arc<[f64]> =
+                    (0..=ir.max_reading).map(|r| ir.distance(r)).collect();
+                made.push((s.response, table.clone()));
+                Some(table)
+            }
+            _ => None,
+        })
+        .collect()
 }
 
 /// The reference's slide test: sliding along `fw` keeps between the

@@ -67,6 +67,9 @@ pub struct World {
     changed_robots: Vec<ColliderHandle>,
     pair_events: Vec<BroadPhasePairEvent>,
     robots: Vec<SimRobot>,
+    /// Robot index by collider index (`usize::MAX` for obstacles), to
+    /// reuse a robot's box of this step instead of recomputing it.
+    robot_of_collider: Vec<usize>,
     obstacles: Vec<ColliderHandle>,
     time_s: f64,
 }
@@ -100,6 +103,7 @@ impl World {
             changed_robots: Vec::new(),
             pair_events: Vec::new(),
             robots: Vec::new(),
+            robot_of_collider: Vec::new(),
             obstacles: Vec::new(),
             time_s: 0.0,
         }
@@ -182,11 +186,21 @@ impl World {
             &mut self.bodies,
         );
         self.changed_robots.push(collider);
+        let slot = collider.into_raw_parts().0 as usize;
+        if self.robot_of_collider.len() <= slot {
+            self.robot_of_collider.resize(slot + 1, usize::MAX);
+        }
+        self.robot_of_collider[slot] = index;
         let n = description.sensors.len();
         let readings = description
             .sensors
             .iter()
             .map(|s| s.response.reading(None))
+            .collect();
+        let mount_rotations = description
+            .sensors
+            .iter()
+            .map(|s| (s.heading_rad.sin(), s.heading_rad.cos()))
             .collect();
         self.robots.push(SimRobot {
             description,
@@ -196,6 +210,8 @@ impl World {
             ticks: [0; 2],
             readings,
             sensed_m: vec![None; n],
+            mount_rotations,
+            aabb: Aabb::new_invalid(),
             rays: Vec::with_capacity(n),
             nearby: Vec::new(),
             collided: false,
@@ -225,8 +241,7 @@ impl World {
             &(),
             &(),
         );
-        self.detect_collisions();
-        self.update_sensors();
+        self.collide_and_sense();
     }
 
     /// Advances the world by `dt_s` seconds. Returns whether any robot
@@ -240,8 +255,7 @@ impl World {
             self.changed_robots.push(robot.collider);
         }
         self.update_broad_phase();
-        let collided = self.detect_collisions();
-        self.update_sensors();
+        let collided = self.collide_and_sense();
         self.time_s += dt_s;
         collided
     }
@@ -256,6 +270,11 @@ impl World {
     fn update_broad_phase(&mut self) {
         self.bodies
             .propagate_modified_body_positions_to_colliders(&mut self.colliders);
+        for robot in self.robots.iter_mut() {
+            if let Some(c) = self.colliders.get(robot.collider) {
+                robot.aabb = c.compute_aabb();
+            }
+        }
         let params = IntegrationParameters {
             normalized_prediction_distance: 0.0,
             dt: 0.0,
@@ -302,43 +321,21 @@ impl World {
         (scene, &mut self.robots)
     }
 
-    /// Marks every moving robot whose body now overlaps another solid,
-    /// with rapier's narrow-phase intersection test on the solids the
-    /// broad phase finds around it. Returns whether one did.
-    fn detect_collisions(&mut self) -> bool {
+    /// For every moving robot: one broad-phase query of the box around its
+    /// body and beams finds the few solids nearby; rapier's narrow-phase
+    /// intersection test on them says whether the robot has collided (it is
+    /// marked, and not sensed); otherwise each of its rays is cast against
+    /// them. Returns whether a robot collided.
+    fn collide_and_sense(&mut self) -> bool {
         let (scene, robots) = self.scene_and_robots();
-        let check = |robot: &mut SimRobot| {
-            if !robot.moving() {
-                return false;
-            }
-            let hit = scene.collides(robot.collider);
-            robot.collided |= hit;
-            hit
-        };
+        let probe = |robot: &mut SimRobot| robot.moving() && robot.probe(&scene);
         if robots.len() >= PARALLEL_FROM {
             robots
                 .par_iter_mut()
-                .map(check)
+                .map(probe)
                 .reduce(|| false, |a, b| a | b)
         } else {
-            robots.iter_mut().map(check).fold(false, |a, b| a | b)
-        }
-    }
-
-    /// Casts every sensor ray of every robot still moving. One broad-phase
-    /// query of the box around a robot's beams finds the few colliders
-    /// they can reach; each ray is then cast against those alone.
-    fn update_sensors(&mut self) {
-        let (scene, robots) = self.scene_and_robots();
-        let sense = |robot: &mut SimRobot| {
-            if robot.moving() {
-                robot.sense(&scene);
-            }
-        };
-        if robots.len() >= PARALLEL_FROM {
-            robots.par_iter_mut().for_each(sense);
-        } else {
-            robots.iter_mut().for_each(sense);
+            robots.iter_mut().map(probe).fold(false, |a, b| a | b)
         }
     }
 
@@ -350,7 +347,7 @@ impl World {
     pub fn clearance_below(&self, index: usize, below_m: f64) -> Option<f64> {
         let robot = self.robots.get(index)?;
         let own = self.colliders.get(robot.collider)?;
-        let own_aabb = own.compute_aabb();
+        let own_aabb = robot.aabb;
         // The body is no further from anything than its centre is, and the
         // BVH finds the solid nearest a point without visiting the rest:
         // that bounds the search, however far `below_m` reaches.
@@ -368,9 +365,16 @@ impl World {
         let mut best = below_m;
         let mut found = None;
         self.scene()
-            .near(own_aabb.loosened(reach), robot.collider, |_, other| {
+            .near(own_aabb.loosened(reach), robot.collider, |handle, other| {
                 // The gap between the boxes bounds the gap between the shapes from below.
-                if aabb_gap(&own_aabb, &other.compute_aabb()) >= best {
+                let other_aabb = match self
+                    .robot_of_collider
+                    .get(handle.into_raw_parts().0 as usize)
+                {
+                    Some(&r) if r != usize::MAX => self.robots[r].aabb,
+                    _ => other.compute_aabb(),
+                };
+                if aabb_gap(&own_aabb, &other_aabb) >= best {
                     return;
                 }
                 if let Ok(d) = parry2d_f64::query::distance(
@@ -470,24 +474,29 @@ impl Scene<'_> {
         best
     }
 
-    /// Whether collider `own` overlaps any other solid: exactly the test
-    /// rapier's narrow phase runs for a sensor pair, on the candidates the
-    /// broad phase finds.
-    pub(crate) fn collides(&self, own: ColliderHandle) -> bool {
+    /// Whether collider `own` (whose box is `own_aabb`) overlaps any of
+    /// `candidates`: exactly the test rapier's narrow phase runs for a
+    /// sensor pair.
+    pub(crate) fn overlaps_any(
+        &self,
+        own: ColliderHandle,
+        own_aabb: &Aabb,
+        candidates: &[ColliderHandle],
+    ) -> bool {
         let Some(me) = self.colliders.get(own) else {
             return false;
         };
         let dispatcher = self.narrow_phase.query_dispatcher();
-        let mut hit = false;
-        self.near(me.compute_aabb(), own, |_, other| {
-            if !hit {
+        candidates
+            .iter()
+            .filter_map(|&h| self.colliders.get(h))
+            .filter(|other| other.compute_aabb().intersects(own_aabb))
+            .any(|other| {
                 let relative = me.position().inv_mul(other.position());
-                hit = dispatcher
+                dispatcher
                     .intersection_test(&relative, me.shape(), other.shape())
-                    .is_ok_and(|h| h.intersecting);
-            }
-        });
-        hit
+                    .is_ok_and(|h| h.intersecting)
+            })
     }
 
     /// The colliders, for shape queries.

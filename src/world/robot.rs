@@ -21,6 +21,10 @@ pub struct SimRobot {
     pub(crate) sensed_m: Vec<Option<f64>>,
     pub(crate) collided: bool,
     pub(crate) parked: bool,
+    /// The body's box at the current pose (updated with the broad phase).
+    pub(crate) aabb: Aabb,
+    /// `(sin, cos)` of each sensor's heading on the robot.
+    pub(crate) mount_rotations: Vec<(f64, f64)>,
     /// Scratch: this step's sensor rays (kept to avoid allocating per step).
     pub(crate) rays: Vec<Ray>,
     /// Scratch: the colliders near the beams.
@@ -70,34 +74,45 @@ impl SimRobot {
         !self.collided && !self.parked
     }
 
-    /// Updates every sensor reading by casting its ray against the
-    /// colliders `query` finds around the beams. Each ray spans its beam,
-    /// so the time of impact is the fraction of the range, as the
-    /// reference's segment test.
-    pub(crate) fn sense(&mut self, scene: &Scene<'_>) {
+    /// Whether the robot overlaps a solid (then it is marked collided and
+    /// its readings stay as they were); otherwise updates every sensor
+    /// reading by casting its ray against the solids found around the body
+    /// and beams. Each ray spans its beam, so the time of impact is the
+    /// fraction of the range, as in the reference's segment test.
+    pub(crate) fn probe(&mut self, scene: &Scene<'_>) -> bool {
         self.rays.clear();
         let (mut lo, mut hi) = (
             Vector::splat(f64::INFINITY),
             Vector::splat(f64::NEG_INFINITY),
         );
-        // The robot's rotation once, not once per sensor (same bits as `Pose::compose`).
+        // The robot's rotation once, not once per sensor; each beam's
+        // direction by the angle-sum identities from the sensor's own
+        // (constant) rotation, instead of a sine and cosine per beam.
         let (s, c) = (self.pose.theta.sin(), self.pose.theta.cos());
-        for sensor in &self.description.sensors {
-            let mount = Pose::new(
+        for (sensor, &(sh, ch)) in self.description.sensors.iter().zip(&self.mount_rotations) {
+            let (mx, my) = (
                 c * sensor.x_m - s * sensor.y_m + self.pose.x,
                 s * sensor.x_m + c * sensor.y_m + self.pose.y,
-                self.pose.theta + sensor.heading_rad,
             );
-            let tip =
-                mount.transform_point(nalgebra::Vector2::new(sensor.response.max_range_m(), 0.0));
-            let (origin, end) = (Vector::new(mount.x, mount.y), Vector::new(tip.x, tip.y));
+            let range = sensor.response.max_range_m();
+            let (beam_cos, beam_sin) = (c * ch - s * sh, s * ch + c * sh);
+            let (origin, end) = (
+                Vector::new(mx, my),
+                Vector::new(beam_cos * range + mx, beam_sin * range + my),
+            );
             lo = lo.min(origin).min(end);
             hi = hi.max(origin).max(end);
             self.rays.push(Ray::new(origin, end - origin));
         }
+        // One query for the body and the beams.
+        let around = Aabb::new(lo.min(self.aabb.mins), hi.max(self.aabb.maxs));
         self.nearby.clear();
         let nearby = &mut self.nearby;
-        scene.near(Aabb::new(lo, hi), self.collider, |h, _| nearby.push(h));
+        scene.near(around, self.collider, |h, _| nearby.push(h));
+        if scene.overlaps_any(self.collider, &self.aabb, &self.nearby) {
+            self.collided = true;
+            return true;
+        }
         let colliders = scene.colliders();
         for (i, (sensor, ray)) in self.description.sensors.iter().zip(&self.rays).enumerate() {
             let toi = self
@@ -110,6 +125,7 @@ impl SimRobot {
             self.sensed_m[i] = hit;
             self.readings[i] = sensor.response.reading(hit);
         }
+        false
     }
 
     /// Moves the robot for `dt_s` seconds at its wheel rates and advances
