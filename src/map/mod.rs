@@ -769,15 +769,7 @@ impl Map {
             syntax(span.start, message)
         })?;
         let raw_robots = raw.robots.unwrap_or_default();
-        if raw_robots.len() > MAX_ROBOTS {
-            return Err(MapError::TooLarge {
-                path: path.to_path_buf(),
-                message: format!(
-                    "the map has {} robots, more than the limit of {MAX_ROBOTS}",
-                    raw_robots.len()
-                ),
-            });
-        }
+        too_many(path, raw_robots.len(), "robots", MAX_ROBOTS)?;
         let mut robots = Vec::with_capacity(raw_robots.len());
         let mut robot_places = Vec::with_capacity(raw_robots.len());
         for (i, r) in raw_robots.into_iter().enumerate() {
@@ -857,15 +849,7 @@ impl Map {
         path: &Path,
         syntax: &dyn Fn(usize, String) -> MapError,
     ) -> Result<(Vec<Obstacle>, Vec<usize>), MapError> {
-        if raw.len() > MAX_OBSTACLES {
-            return Err(MapError::TooLarge {
-                path: path.to_path_buf(),
-                message: format!(
-                    "the map has {} obstacles, more than the limit of {MAX_OBSTACLES}",
-                    raw.len()
-                ),
-            });
-        }
+        too_many(path, raw.len(), "obstacles", MAX_OBSTACLES)?;
         let mut places = Vec::with_capacity(raw.len());
         let mut obstacles = Vec::with_capacity(raw.len());
         for (index, o) in raw.into_iter().enumerate() {
@@ -963,24 +947,8 @@ impl Map {
                 ));
             }
         }
-        if self.robots.len() > MAX_ROBOTS {
-            return Err(MapError::TooLarge {
-                path: path.to_path_buf(),
-                message: format!(
-                    "the map has {} robots, more than the limit of {MAX_ROBOTS}",
-                    self.robots.len()
-                ),
-            });
-        }
-        if self.obstacles.len() > MAX_OBSTACLES {
-            return Err(MapError::TooLarge {
-                path: path.to_path_buf(),
-                message: format!(
-                    "the map has {} obstacles, more than the limit of {MAX_OBSTACLES}",
-                    self.obstacles.len()
-                ),
-            });
-        }
+        too_many(path, self.robots.len(), "robots", MAX_ROBOTS)?;
+        too_many(path, self.obstacles.len(), "obstacles", MAX_OBSTACLES)?;
         for (i, o) in self.obstacles.iter().enumerate() {
             if let Some(message) = o.problem() {
                 return Err(invalid(format!("obstacle {i}"), obstacle_at(i), message));
@@ -1126,6 +1094,17 @@ impl Map {
     pub fn display_name(&self) -> &str {
         self.name.as_deref().unwrap_or("map")
     }
+}
+
+/// Refuses a map with more than `limit` of `what`.
+fn too_many(path: &Path, count: usize, what: &str, limit: usize) -> Result<(), MapError> {
+    if count > limit {
+        return Err(MapError::TooLarge {
+            path: path.to_path_buf(),
+            message: format!("the map has {count} {what}, more than the limit of {limit}"),
+        });
+    }
+    Ok(())
 }
 
 /// 1-based line and column (in characters) of byte offset `at` in `text`.
