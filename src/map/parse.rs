@@ -1,0 +1,358 @@
+//! Reading map text: TOML into a plain structure that keeps every
+//! value's place in the text, then into a [`Map`], with messages that
+//! point at the line and column of the problem.
+
+use super::validate::too_many;
+use super::*;
+
+/// A map as written, every part with its place in the text, before the
+/// obstacles' shapes are sorted out: a plain struct (not serde's
+/// internally tagged enum, which buffers its input and loses positions),
+/// so that every type error points at its value.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMap {
+    name: Option<String>,
+    start: Option<Spanned<[f64; 3]>>,
+    goal: Option<Spanned<[f64; 2]>>,
+    robots: Option<Vec<Spanned<RawRobot>>>,
+    obstacles: Option<Vec<Spanned<RawObstacle>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    start: Option<[f64; 3]>,
+    goal: Option<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObstacle {
+    shape: Option<Spanned<String>>,
+    center: Option<Spanned<[f64; 2]>>,
+    size: Option<Spanned<[f64; 2]>>,
+    theta: Option<Spanned<f64>>,
+    radius: Option<Spanned<f64>>,
+    points: Option<Spanned<Vec<[f64; 2]>>>,
+}
+
+/// Byte offsets of the parts of a parsed map, for messages.
+#[derive(Default)]
+pub(super) struct Places<'a> {
+    pub(super) text: &'a str,
+    pub(super) start: Option<usize>,
+    pub(super) goal: Option<usize>,
+    pub(super) robots: Vec<usize>,
+    pub(super) obstacles: Vec<usize>,
+}
+
+impl Places<'_> {
+    pub(super) fn line(&self, at: Option<usize>) -> Option<usize> {
+        at.map(|at| line_column(self.text, at).0)
+    }
+}
+
+const SHAPES: &str = "`rectangle`, `circle` or `polygon`";
+
+impl RawObstacle {
+    /// The obstacle, or the byte offset and text of what is wrong with it.
+    fn into_obstacle(self, index: usize, header: usize) -> Result<Obstacle, (usize, String)> {
+        let Some(shape) = self.shape else {
+            return Err((
+                header,
+                format!("obstacle {index}: missing field `shape` ({SHAPES})"),
+            ));
+        };
+        let kind = shape.get_ref().as_str();
+        let (article, required, optional, takes): (&str, &[&str], &[&str], &str) = match kind {
+            "rectangle" => (
+                "a rectangle",
+                &["center", "size"],
+                &["theta"],
+                "`center`, `size` and optionally `theta`",
+            ),
+            "circle" => (
+                "a circle",
+                &["center", "radius"],
+                &[],
+                "`center` and `radius`",
+            ),
+            "polygon" => ("a polygon", &["points"], &[], "`points`"),
+            other => {
+                let hint = suggest(other, &["rectangle", "circle", "polygon"]);
+                return Err((
+                    shape.span().start,
+                    format!(
+                        "obstacle {index}: unknown shape `{}`, expected {SHAPES}{hint}",
+                        clip(other, 40)
+                    ),
+                ));
+            }
+        };
+        // Where each field's value starts, if it is there.
+        let start = |span: Option<std::ops::Range<usize>>| span.map(|s| s.start);
+        let present = [
+            ("center", start(self.center.as_ref().map(Spanned::span))),
+            ("size", start(self.size.as_ref().map(Spanned::span))),
+            ("theta", start(self.theta.as_ref().map(Spanned::span))),
+            ("radius", start(self.radius.as_ref().map(Spanned::span))),
+            ("points", start(self.points.as_ref().map(Spanned::span))),
+        ];
+        if let Some(name) = required
+            .iter()
+            .find(|&&r| present.iter().any(|&(n, at)| n == r && at.is_none()))
+        {
+            return Err((
+                header,
+                format!("obstacle {index}: {article} needs `{name}` (it takes {takes})"),
+            ));
+        }
+        if let Some((name, at)) = present
+            .iter()
+            .find(|(n, at)| at.is_some() && !required.contains(n) && !optional.contains(n))
+        {
+            return Err((
+                at.unwrap_or(header),
+                format!("obstacle {index}: {article} has no `{name}` (it takes {takes})"),
+            ));
+        }
+        let value = |v: Option<Spanned<[f64; 2]>>| v.map(Spanned::into_inner).unwrap_or_default();
+        Ok(match kind {
+            "rectangle" => Obstacle::Rectangle {
+                center: value(self.center),
+                size: value(self.size),
+                theta: self.theta.map(Spanned::into_inner).unwrap_or(0.0),
+            },
+            "circle" => Obstacle::Circle {
+                center: value(self.center),
+                radius: self.radius.map(Spanned::into_inner).unwrap_or_default(),
+            },
+            _ => Obstacle::Polygon {
+                points: self.points.map(Spanned::into_inner).unwrap_or_default(),
+            },
+        })
+    }
+}
+
+impl Map {
+    /// Parses and validates map text; `path` is only used in messages.
+    /// Text over [`MAX_MAP_BYTES`] or with more than [`MAX_OBSTACLES`]
+    /// obstacles is refused.
+    ///
+    /// # Errors
+    /// [`MapError::Syntax`], [`MapError::Invalid`] or [`MapError::TooLarge`].
+    pub fn parse(text: &str, path: &Path) -> Result<Map, MapError> {
+        let syntax = |at: usize, message: String| {
+            let (line, column) = line_column(text, at);
+            MapError::Syntax {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message,
+            }
+        };
+        if text.len() > MAX_MAP_BYTES {
+            return Err(MapError::TooLarge {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the map is {} bytes, more than the limit of {MAX_MAP_BYTES} bytes ({} MiB)",
+                    text.len(),
+                    MAX_MAP_BYTES >> 20
+                ),
+            });
+        }
+        let raw: RawMap = toml::from_str(text).map_err(|e| {
+            let span = e.span().unwrap_or(0..0);
+            let mut message = explain(e.message());
+            if message.starts_with("invalid type: map, expected a sequence")
+                && text
+                    .get(span.clone())
+                    .is_some_and(|t| t.starts_with("[obstacles]"))
+            {
+                message.push_str(
+                    " (give each obstacle its own `[[obstacles]]` header, with double brackets)",
+                );
+            }
+            if message == "duplicate key" {
+                if let Some(key) = text.get(span.clone()).filter(|k| !k.is_empty()) {
+                    message = format!("duplicate key `{}`", clip(key.trim(), 40));
+                }
+            }
+            syntax(span.start, message)
+        })?;
+        let raw_robots = raw.robots.unwrap_or_default();
+        too_many(path, raw_robots.len(), "robots", MAX_ROBOTS)?;
+        let mut robots = Vec::with_capacity(raw_robots.len());
+        let mut robot_places = Vec::with_capacity(raw_robots.len());
+        for (i, r) in raw_robots.into_iter().enumerate() {
+            let at = r.span().start;
+            let r = r.into_inner();
+            let goal = r.goal.ok_or_else(|| {
+                syntax(at, format!("robot {i}: missing field `goal`: every `[[robots]]` entry needs `goal = [x, y]` (m)"))
+            })?;
+            robots.push(RobotPlacement {
+                start: r.start.unwrap_or_default(),
+                goal,
+            });
+            robot_places.push(at);
+        }
+        if let Some(first) = robots.first().copied() {
+            if let Some(at) = raw
+                .start
+                .as_ref()
+                .map(|s| s.span().start)
+                .or(raw.goal.as_ref().map(|g| g.span().start))
+            {
+                return Err(syntax(
+                    at,
+                    "give either a top-level `start` and `goal` (one robot) or `[[robots]]` entries, not both".into(),
+                ));
+            }
+            let raw_obstacles = raw.obstacles.unwrap_or_default();
+            let (obstacles, obstacle_places) = Self::obstacles_from(raw_obstacles, path, &syntax)?;
+            let places = Places {
+                text,
+                start: None,
+                goal: None,
+                robots: robot_places,
+                obstacles: obstacle_places,
+            };
+            let map = Map {
+                name: raw.name,
+                start: first.start,
+                goal: first.goal,
+                robots,
+                obstacles,
+            };
+            map.check(path, &places)?;
+            return Ok(map);
+        }
+        let Some(goal) = raw.goal else {
+            let message = if text.trim().is_empty() {
+                "the file is empty; a map needs at least `goal = [x, y]` (m)"
+            } else {
+                "missing field `goal`: a map needs `goal = [x, y]` (m)"
+            };
+            return Err(syntax(0, message.into()));
+        };
+        let (obstacles, obstacle_places) =
+            Self::obstacles_from(raw.obstacles.unwrap_or_default(), path, &syntax)?;
+        let places = Places {
+            text,
+            start: raw.start.as_ref().map(|s| s.span().start),
+            goal: Some(goal.span().start),
+            robots: Vec::new(),
+            obstacles: obstacle_places,
+        };
+        let map = Map {
+            name: raw.name,
+            start: raw.start.map(Spanned::into_inner).unwrap_or_default(),
+            goal: goal.into_inner(),
+            robots: Vec::new(),
+            obstacles,
+        };
+        map.check(path, &places)?;
+        Ok(map)
+    }
+
+    /// The obstacles of a parsed map, with the byte offset of each header.
+    fn obstacles_from(
+        raw: Vec<Spanned<RawObstacle>>,
+        path: &Path,
+        syntax: &dyn Fn(usize, String) -> MapError,
+    ) -> Result<(Vec<Obstacle>, Vec<usize>), MapError> {
+        too_many(path, raw.len(), "obstacles", MAX_OBSTACLES)?;
+        let mut places = Vec::with_capacity(raw.len());
+        let mut obstacles = Vec::with_capacity(raw.len());
+        for (index, o) in raw.into_iter().enumerate() {
+            let header = o.span().start;
+            places.push(header);
+            obstacles.push(
+                o.into_inner()
+                    .into_obstacle(index, header)
+                    .map_err(|(at, m)| syntax(at, m))?,
+            );
+        }
+        Ok((obstacles, places))
+    }
+}
+
+/// 1-based line and column (in characters) of byte offset `at` in `text`.
+pub(super) fn line_column(text: &str, at: usize) -> (usize, usize) {
+    let before = text.get(..at).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// The TOML library's message, clipped, in the map's terms, with a
+/// suggestion for a misspelt field.
+pub(super) fn explain(message: &str) -> String {
+    let message = message.trim().replace("expected f64", "expected a number");
+    let mut out = clip(&message, 300);
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        // "unknown field `raduis`, expected one of `shape`, `center`, ..."
+        let mut quoted = rest.split('`').step_by(2);
+        if let Some(field) = quoted.next() {
+            let candidates: Vec<&str> = rest.split('`').skip(2).step_by(2).collect();
+            if ["name", "start", "goal", "obstacles"].contains(&field)
+                && candidates.contains(&"shape")
+            {
+                out.push_str(&format!(
+                    " (`{field}` belongs at the top of the file, before the first `[[obstacles]]`)"
+                ));
+            } else {
+                out.push_str(&suggest(field, &candidates));
+            }
+        }
+    }
+    out
+}
+
+/// `" (did you mean `x`?)"` for the candidate within two edits of `word`, or nothing.
+pub(super) fn suggest(word: &str, candidates: &[&str]) -> String {
+    if word.chars().count() > 40 {
+        return String::new();
+    }
+    candidates
+        .iter()
+        .map(|c| (edit_distance(&word.to_lowercase(), c), c))
+        .filter(|&(d, _)| d <= 2)
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, c)| format!(" (did you mean `{c}`?)"))
+        .unwrap_or_default()
+}
+
+/// Levenshtein distance, counting an exchange of neighbours as one edit.
+pub(super) fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut best = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                best = best.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = best;
+        }
+    }
+    d[a.len()][b.len()]
+}
+
+/// `text` cut to at most `max` characters, with an ellipsis when cut.
+pub(super) fn clip(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        Some((at, _)) => format!("{}…", &text[..at]),
+        None => text.to_string(),
+    }
+}
