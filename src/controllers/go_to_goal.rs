@@ -23,7 +23,13 @@ impl Default for GoToGoal {
 impl GoToGoal {
     /// The goal (world frame) seen from the estimated pose (robot frame).
     pub fn heading(estimated: &Pose, goal: Vector2<f64>) -> Vector2<f64> {
-        estimated.inverse().transform_point(goal)
+        // `estimated.inverse().transform_point(goal)`, with the inverse
+        // rotation's sine and cosine worked out once instead of twice
+        // (the same arithmetic, so the same bits).
+        let theta = -estimated.theta;
+        let (s, c) = (theta.sin(), theta.cos());
+        let rotate = |v: Vector2<f64>| Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y);
+        rotate(goal) + rotate(Vector2::new(-estimated.x, -estimated.y))
     }
 
     /// The command for a heading from [`GoToGoal::heading`].
