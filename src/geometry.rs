@@ -49,10 +49,15 @@ impl Pose {
     /// a wheel base `base` (m): the reference's one-step kinematics, with
     /// the heading taken before the step and normalised after it.
     pub fn drive(&self, dl: f64, dr: f64, base: f64) -> Pose {
+        self.drive_rotated(dl, dr, base, self.theta.sin(), self.theta.cos())
+    }
+
+    /// [`Pose::drive`] with `sin θ` and `cos θ` already at hand.
+    pub fn drive_rotated(&self, dl: f64, dr: f64, base: f64, sin: f64, cos: f64) -> Pose {
         let dc = 0.5 * (dl + dr);
         Pose::new(
-            self.x + dc * self.theta.cos(),
-            self.y + dc * self.theta.sin(),
+            self.x + dc * cos,
+            self.y + dc * sin,
             normalize_angle(self.theta + (dr - dl) / base),
         )
     }

@@ -23,13 +23,26 @@ impl Default for GoToGoal {
 impl GoToGoal {
     /// The goal (world frame) seen from the estimated pose (robot frame).
     pub fn heading(estimated: &Pose, goal: Vector2<f64>) -> Vector2<f64> {
+        Self::heading_and_rotation(estimated, goal).0
+    }
+
+    /// [`GoToGoal::heading`], and the `(sin θ, cos θ)` of the estimated
+    /// heading it worked out on the way (for the next odometry update).
+    pub fn heading_and_rotation(
+        estimated: &Pose,
+        goal: Vector2<f64>,
+    ) -> (Vector2<f64>, (f64, f64)) {
         // `estimated.inverse().transform_point(goal)`, with the inverse
         // rotation's sine and cosine worked out once instead of twice
         // (the same arithmetic, so the same bits).
         let theta = -estimated.theta;
         let (s, c) = (theta.sin(), theta.cos());
         let rotate = |v: Vector2<f64>| Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y);
-        rotate(goal) + rotate(Vector2::new(-estimated.x, -estimated.y))
+        // sin is odd and cos even, exactly: sin(-θ) = -sin θ, cos(-θ) = cos θ.
+        (
+            rotate(goal) + rotate(Vector2::new(-estimated.x, -estimated.y)),
+            (-s, c),
+        )
     }
 
     /// The command for a heading from [`GoToGoal::heading`].

@@ -496,7 +496,7 @@ impl Simulation {
             ticks: r.ticks(),
             distances_m,
             readings,
-            headings: *agent.supervisor.headings(),
+            headings: agent.supervisor.headings(),
         }
     }
 

@@ -167,6 +167,13 @@ pub struct Supervisor {
     readings: Vec<u32>,
     perception: Perception,
     headings: Headings,
+    /// Whether `headings` other than go-to-goal are this loop's: they are
+    /// worked out only when the state machine or the active controller
+    /// looks at them (the values are the same either way).
+    others_fresh: bool,
+    /// `(sin θ, cos θ)` of the estimated heading, when this loop already
+    /// worked them out; the next odometry update needs them.
+    pose_rotation: Option<(f64, f64)>,
     go_to_goal: GoToGoal,
     avoid_obstacles: AvoidObstacles,
     follow_wall: FollowWall,
@@ -229,6 +236,8 @@ impl Supervisor {
                 follow_left: idle_wall,
                 follow_right: idle_wall,
             },
+            others_fresh: false,
+            pose_rotation: None,
             go_to_goal: GoToGoal::default(),
             avoid_obstacles: AvoidObstacles::new(&robot.sensors),
             follow_wall: FollowWall::default(),
@@ -261,6 +270,9 @@ impl Supervisor {
         self.update_state();
         if self.state == State::AtGoal {
             return Ok(self.idle_report());
+        }
+        if self.state != State::GoToGoal {
+            self.ensure_other_headings();
         }
         let raw = match self.state {
             State::GoToGoal => {
@@ -334,28 +346,59 @@ impl Supervisor {
         let ticks = robot
             .read_wheel_encoders()
             .map_err(SupervisorError::Hardware)?;
-        self.odometry.update(ticks);
+        match self.pose_rotation.take() {
+            Some((sin, cos)) => self.odometry.update_rotated(ticks, sin, cos),
+            None => self.odometry.update(ticks),
+        };
         Ok(())
     }
 
     fn update_headings(&mut self) {
-        let pose = self.odometry.pose;
-        self.headings.go_to_goal = GoToGoal::heading(&pose, self.goal);
-        self.headings.avoid_obstacles = self.avoid_obstacles.heading(&self.perception);
-        self.headings.follow_left = self.follow_wall.estimate(
-            Side::Left,
-            &self.config.slide_left_sensors,
-            &self.perception,
-        );
-        self.headings.follow_right = self.follow_wall.estimate(
-            Side::Right,
-            &self.config.slide_right_sensors,
-            &self.perception,
-        );
+        let (heading, rotation) = GoToGoal::heading_and_rotation(&self.odometry.pose, self.goal);
+        self.headings.go_to_goal = heading;
+        self.pose_rotation = Some(rotation);
+        self.others_fresh = false;
+    }
+
+    /// The avoid-obstacles and follow-wall headings for this loop's perception.
+    fn other_headings(&self) -> (Vector2<f64>, WallEstimate, WallEstimate) {
+        (
+            self.avoid_obstacles.heading(&self.perception),
+            self.follow_wall.estimate(
+                Side::Left,
+                &self.config.slide_left_sensors,
+                &self.perception,
+            ),
+            self.follow_wall.estimate(
+                Side::Right,
+                &self.config.slide_right_sensors,
+                &self.perception,
+            ),
+        )
+    }
+
+    fn ensure_other_headings(&mut self) {
+        if !self.others_fresh {
+            let (ao, left, right) = self.other_headings();
+            self.headings.avoid_obstacles = ao;
+            self.headings.follow_left = left;
+            self.headings.follow_right = right;
+            self.others_fresh = true;
+        }
     }
 
     /// The conditions the state machine sees this loop.
     pub fn conditions(&self) -> Conditions {
+        let h = self.headings();
+        let mut c = self.cheap_conditions();
+        c.slide_left = slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_left.heading);
+        c.slide_right =
+            slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_right.heading);
+        c
+    }
+
+    /// Everything but the two slide conditions (which need every heading).
+    fn cheap_conditions(&self) -> Conditions {
         let c = &self.config;
         let distance = self.distance_to_goal_m();
         let forward_below = |limit: f64| {
@@ -366,23 +409,36 @@ impl Supervisor {
                     .is_some_and(|&d| d < limit)
             })
         };
-        let h = &self.headings;
         Conditions {
             at_goal: distance < c.goal_radius_m,
             danger: forward_below(c.danger_distance_m),
             at_obstacle: forward_below(c.obstacle_distance_m),
             progress_made: distance < self.best_distance_m - c.progress_epsilon_m,
-            slide_left: slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_left.heading),
-            slide_right: slides_towards_goal(
-                h.go_to_goal,
-                h.avoid_obstacles,
-                h.follow_right.heading,
-            ),
+            slide_left: false,
+            slide_right: false,
         }
     }
 
     fn update_state(&mut self) {
-        let next = next_state(self.state, &self.conditions());
+        let mut c = self.cheap_conditions();
+        // The transition table reads the slide conditions only here.
+        let slides_matter = !c.at_goal
+            && !c.danger
+            && match self.state {
+                State::GoToGoal => c.at_obstacle,
+                State::AvoidObstacles => true,
+                State::SlideLeft | State::SlideRight => c.progress_made,
+                State::AtGoal => false,
+            };
+        if slides_matter {
+            self.ensure_other_headings();
+            let h = &self.headings;
+            c.slide_left =
+                slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_left.heading);
+            c.slide_right =
+                slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_right.heading);
+        }
+        let next = next_state(self.state, &c);
         self.set_state(next);
     }
 
@@ -436,8 +492,17 @@ impl Supervisor {
     }
 
     /// Every controller's heading this loop.
-    pub fn headings(&self) -> &Headings {
-        &self.headings
+    pub fn headings(&self) -> Headings {
+        if self.others_fresh {
+            return self.headings;
+        }
+        let (avoid_obstacles, follow_left, follow_right) = self.other_headings();
+        Headings {
+            go_to_goal: self.headings.go_to_goal,
+            avoid_obstacles,
+            follow_left,
+            follow_right,
+        }
     }
 
     /// Time since the supervisor started (s), advanced by each loop's `dt`.

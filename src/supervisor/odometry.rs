@@ -32,6 +32,13 @@ impl Odometry {
 
     /// Folds in the encoder readings `[left, right]` and returns the new estimate.
     pub fn update(&mut self, ticks: [i64; 2]) -> Pose {
+        let (sin, cos) = (self.pose.theta.sin(), self.pose.theta.cos());
+        self.update_rotated(ticks, sin, cos)
+    }
+
+    /// [`Odometry::update`] with the sine and cosine of the current
+    /// estimate's heading already at hand.
+    pub fn update_rotated(&mut self, ticks: [i64; 2], sin: f64, cos: f64) -> Pose {
         let travel = |now: i64, before: i64| {
             2.0 * core::f64::consts::PI
                 * self.wheel_radius_m
@@ -39,7 +46,7 @@ impl Odometry {
         };
         let dl = travel(ticks[0], self.prev_ticks[0]);
         let dr = travel(ticks[1], self.prev_ticks[1]);
-        self.pose = self.pose.drive(dl, dr, self.wheel_base_m);
+        self.pose = self.pose.drive_rotated(dl, dr, self.wheel_base_m, sin, cos);
         self.prev_ticks = ticks;
         self.pose
     }
