@@ -348,7 +348,7 @@ fn goals_chart(rows: &[ResultRow], goals: &[(String, [f64; 2])]) -> Result<Canva
         core.add(g[0], g[1]);
     }
     let view = View::frame_sized(&core, &[], 640.0).ok_or(PlotError::Extent)?;
-    let panel_w = 260.0;
+    let panel_w = 340.0;
     let (l, t) = (LEFT, TOP);
     let width = (l + view.w_px as f32 + 16.0 + panel_w + 16.0) as u32;
     let height = ((t + view.h_px as f32 + 48.0) as u32).max(TOP as u32 + 220);
