@@ -10,15 +10,20 @@ fn sobot() -> Command {
     Command::cargo_bin("sobot").expect("the sobot binary is built")
 }
 
-fn batch(dir: &Path, name: &str, extra: &[&str]) -> String {
-    let out = dir.join(name);
-    let assert = sobot()
+/// `sobot batch` on seeds 0..24 (40 s limit) into `out`, which must succeed.
+fn batch_into(out: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
+    sobot()
         .args(["batch", "--seeds", "0..24", "--max-time", "40", "--out"])
-        .arg(&out)
+        .arg(out)
         .args(extra)
         .assert()
-        .success();
-    let _ = assert;
+        .success()
+}
+
+/// The results file of [`batch_into`] `dir/name`.
+fn batch(dir: &Path, name: &str, extra: &[&str]) -> String {
+    let out = dir.join(name);
+    batch_into(&out, extra);
     std::fs::read_to_string(out).unwrap()
 }
 
@@ -132,19 +137,7 @@ fn a_torn_results_file_resumes_into_the_uninterrupted_file() {
     torn += &lines[0][..lines[0].len() / 2];
     let path = dir.path().join("resumed.csv");
     std::fs::write(&path, torn).unwrap();
-    let assert = sobot()
-        .args([
-            "batch",
-            "--seeds",
-            "0..24",
-            "--max-time",
-            "40",
-            "--resume",
-            "--out",
-        ])
-        .arg(&path)
-        .assert()
-        .success();
+    let assert = batch_into(&path, &["--resume"]);
     let stderr = String::from_utf8_lossy(&assert.get_output().stderr).into_owned();
     assert!(stderr.contains("kept 7 rows, dropped 1"), "{stderr}");
     assert_eq!(std::fs::read_to_string(&path).unwrap(), whole);
@@ -185,19 +178,7 @@ fn a_batch_killed_with_sigkill_resumes_into_the_uninterrupted_file() {
     }
     let _ = child.kill(); // SIGKILL on Unix
     let _ = child.wait();
-    sobot()
-        .args([
-            "batch",
-            "--seeds",
-            "0..24",
-            "--max-time",
-            "40",
-            "--resume",
-            "--out",
-        ])
-        .arg(&path)
-        .assert()
-        .success();
+    batch_into(&path, &["--resume"]);
     assert_eq!(std::fs::read_to_string(&path).unwrap(), whole);
 }
 
