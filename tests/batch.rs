@@ -214,6 +214,10 @@ fn bad_batch_requests_fail_clearly() {
     for (args, message) in [
         (vec!["batch", "--seeds", "5..5"], "must be larger"),
         (
+            vec!["batch", "--seeds", "0..18446744073709551615"],
+            "split the range",
+        ),
+        (
             vec!["batch", "--seeds", "0..3", "--shard", "2/2"],
             "0-based",
         ),

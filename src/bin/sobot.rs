@@ -141,6 +141,10 @@ struct RunArgs {
     snapshot_at: Option<f64>,
 }
 
+/// The most random maps one `sobot batch --seeds` holds (their names and
+/// results stay in memory: about a gigabyte at this count).
+const MAX_BATCH_SEEDS: u64 = 10_000_000;
+
 /// The most robot-steps `sobot run` records (about 2.5 GB).
 const MAX_RECORDED_SAMPLES: u64 = 5_000_000;
 
@@ -325,6 +329,12 @@ fn parse_seeds(text: &str) -> Result<std::ops::Range<u64>> {
         .with_context(|| format!("--seeds: `{b}` is not a whole number"))?;
     if b <= a {
         bail!("--seeds {text}: the end (exclusive) must be larger than the start");
+    }
+    if b - a > MAX_BATCH_SEEDS {
+        bail!(
+            "--seeds {text}: {} maps, more than the {MAX_BATCH_SEEDS} one batch takes; split the range (or use --shard on several machines)",
+            b - a
+        );
     }
     Ok(a..b)
 }
