@@ -199,13 +199,14 @@ fn run(args: &RunArgs) -> Result<()> {
         .with_context(|| format!("{}", args.map.display()))?;
     // `run` keeps every robot's every step for the CSV, the plot and the
     // GIF (about half a kilobyte each): refuse what would not fit.
-    let samples =
-        (map.placements().len() as u64).saturating_mul(options.max_steps().saturating_add(1));
+    let robots = map.placements().len();
+    let samples = (robots as u64).saturating_mul(options.max_steps().saturating_add(1));
     if samples > MAX_RECORDED_SAMPLES {
         bail!(
-            "{}: {} robots for up to {} steps would record {samples} samples, more than the {MAX_RECORDED_SAMPLES}              `sobot run` keeps in memory; lower --max-time, or use `sobot batch`, which records nothing",
+            "{}: {robots} robots for up to {} steps would record {samples} samples, more than the \
+             {MAX_RECORDED_SAMPLES} `sobot run` keeps in memory; lower --max-time, or use `sobot batch`, \
+             which records nothing",
             args.map.display(),
-            map.placements().len(),
             options.max_steps()
         );
     }
