@@ -270,7 +270,8 @@ impl World {
     fn update_broad_phase(&mut self) {
         self.bodies
             .propagate_modified_body_positions_to_colliders(&mut self.colliders);
-        for robot in self.robots.iter_mut() {
+        // A robot that no longer moves keeps the box of its last step.
+        for robot in self.robots.iter_mut().filter(|r| r.moving()) {
             if let Some(c) = self.colliders.get(robot.collider) {
                 robot.aabb = c.compute_aabb();
             }

@@ -11,6 +11,11 @@ pub(super) fn collider(obstacle: &Obstacle) -> Result<Collider, String> {
     if let Some(problem) = obstacle.numbers_problem() {
         return Err(problem);
     }
+    build(obstacle)
+}
+
+/// The collider, for an obstacle whose numbers have been checked.
+fn build(obstacle: &Obstacle) -> Result<Collider, String> {
     let builder = match obstacle {
         Obstacle::Rectangle {
             center,
@@ -29,7 +34,8 @@ pub(super) fn collider(obstacle: &Obstacle) -> Result<Collider, String> {
     Ok(builder.build())
 }
 
-/// Why rapier cannot make a collider of `obstacle`, if it cannot.
+/// Why rapier cannot make a collider of `obstacle`, if it cannot. Map
+/// validation asks this after checking the numbers itself.
 pub(crate) fn collider_problem(obstacle: &Obstacle) -> Option<String> {
-    collider(obstacle).err()
+    build(obstacle).err()
 }
