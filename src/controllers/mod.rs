@@ -12,6 +12,7 @@ mod follow_wall;
 mod go_to_angle;
 mod go_to_goal;
 mod pid;
+mod speed_law;
 
 pub use avoid_obstacles::AvoidObstacles;
 pub use blended::Blended;
@@ -55,7 +56,7 @@ impl HeadingTracker {
     pub fn execute(&mut self, heading: Vector2<f64>, now_s: f64, v_max_m_s: f64) -> Command {
         let theta_d = heading.y.atan2(heading.x);
         let omega = self.pid.update(theta_d, now_s);
-        let v = v_max_m_s / (omega.abs() + 1.0).powf(self.speed_exponent);
+        let v = v_max_m_s / speed_law::powf(omega.abs() + 1.0, self.speed_exponent);
         Command {
             v_m_s: v,
             omega_rad_s: omega,

@@ -8,6 +8,7 @@
 //! the same code drives a simulated Khepera III and a real one.
 
 mod odometry;
+mod perceive;
 mod state;
 
 pub use odometry::Odometry;
@@ -17,7 +18,7 @@ use crate::controllers::{
     AvoidObstacles, Command, FollowWall, GoToGoal, Perception, Side, WallEstimate,
 };
 use crate::geometry::{cross, Pose};
-use crate::hal::{Robot, RobotDescription, SensorResponse};
+use crate::hal::{Robot, RobotDescription};
 use core::fmt;
 use nalgebra::Vector2;
 
@@ -147,14 +148,7 @@ pub struct Headings {
 #[derive(Debug, Clone)]
 pub struct Supervisor {
     config: SupervisorConfig,
-    responses: Vec<SensorResponse>,
-    /// Each sensor's mount in the robot frame, with its rotation worked
-    /// out once: `(x, y, sin heading, cos heading)`.
-    mounts: Vec<[f64; 4]>,
-    /// Reading → distance for each sensor, tabulated once for infrared
-    /// sensors (the same formula, so the same bits, without a logarithm
-    /// per reading per loop); `None` where it is computed each time.
-    distance_tables: Vec<Option<std::sync::Arc<[f64]>>>,
+    sensors: Vec<perceive::SensorDecoder>,
     v_max: f64,
     omega_max: f64,
     wheel_radius_m: f64,
@@ -203,13 +197,7 @@ impl Supervisor {
         };
         Supervisor {
             config,
-            responses: robot.sensors.iter().map(|s| s.response).collect(),
-            mounts: robot
-                .sensors
-                .iter()
-                .map(|s| [s.x_m, s.y_m, s.heading_rad.sin(), s.heading_rad.cos()])
-                .collect(),
-            distance_tables: distance_tables(&robot.sensors),
+            sensors: perceive::decoders(&robot.sensors),
             v_max: robot.max_speed_m_s,
             omega_max: robot.max_turn_rate_rad_s,
             wheel_radius_m: robot.wheel_radius_m,
@@ -328,21 +316,12 @@ impl Supervisor {
         robot
             .read_proximity_sensors(&mut self.readings)
             .map_err(SupervisorError::Hardware)?;
-        let p = &mut self.perception;
-        for (i, (&reading, response)) in self.readings.iter().zip(&self.responses).enumerate() {
-            if !response.plausible(reading) {
-                return Err(SupervisorError::ImplausibleReading { sensor: i, reading });
+        perceive::perceive(&self.sensors, &self.readings, &mut self.perception).map_err(|e| {
+            SupervisorError::ImplausibleReading {
+                sensor: e.sensor,
+                reading: e.reading,
             }
-            let d = match &self.distance_tables[i] {
-                Some(table) => table[reading as usize],
-                None => response.distance(reading),
-            };
-            p.distances_m[i] = d;
-            p.detections[i] = response.detects(d);
-            // `Pose::transform_point` of (d, 0), with the rotation precomputed.
-            let [x, y, sin, cos] = self.mounts[i];
-            p.obstacle_points[i] = Vector2::new(cos * d - sin * 0.0 + x, sin * d + cos * 0.0 + y);
-        }
+        })?;
         let ticks = robot
             .read_wheel_encoders()
             .map_err(SupervisorError::Hardware)?;
@@ -401,18 +380,18 @@ impl Supervisor {
     fn cheap_conditions(&self) -> Conditions {
         let c = &self.config;
         let distance = self.distance_to_goal_m();
-        let forward_below = |limit: f64| {
-            c.forward_sensors.iter().any(|&i| {
-                self.perception
-                    .distances_m
-                    .get(i)
-                    .is_some_and(|&d| d < limit)
-            })
-        };
+        // The nearest forward distance decides both: "some distance is
+        // below the limit" is "the least is" (NaN distances, which compare
+        // false, are skipped by `f64::min`).
+        let nearest = c
+            .forward_sensors
+            .iter()
+            .filter_map(|&i| self.perception.distances_m.get(i))
+            .fold(f64::INFINITY, |m, &d| m.min(d));
         Conditions {
             at_goal: distance < c.goal_radius_m,
-            danger: forward_below(c.danger_distance_m),
-            at_obstacle: forward_below(c.obstacle_distance_m),
+            danger: nearest < c.danger_distance_m,
+            at_obstacle: nearest < c.obstacle_distance_m,
             progress_made: distance < self.best_distance_m - c.progress_epsilon_m,
             slide_left: false,
             slide_right: false,
@@ -509,27 +488,6 @@ impl Supervisor {
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
-}
-
-/// Reading → distance tables for the infrared sensors (one per distinct
-/// response, shared); other sensors compute theirs each loop.
-fn distance_tables(sensors: &[crate::hal::SensorPlacement]) -> Vec<Option<std::sync::Arc<[f64]>>> {
-    let mut made: Vec<(SensorResponse, std::sync::Arc<[f64]>)> = Vec::new();
-    sensors
-        .iter()
-        .map(|s| match s.response {
-            SensorResponse::Infrared(ir) if ir.max_reading <= 1 << 16 => {
-                if let Some((_, t)) = made.iter().find(|(r, _)| *r == s.response) {
-                    return Some(t.clone());
-                }
-                let table: std::sync::Arc<[f64]> =
-                    (0..=ir.max_reading).map(|r| ir.distance(r)).collect();
-                made.push((s.response, table.clone()));
-                Some(table)
-            }
-            _ => None,
-        })
-        .collect()
 }
 
 /// The reference's slide test: sliding along `fw` keeps between the

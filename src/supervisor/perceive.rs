@@ -1,0 +1,166 @@
+//! From raw sensor readings to what the controllers see: a distance, a
+//! detection and an obstacle point (robot frame) per sensor.
+
+use crate::controllers::Perception;
+use crate::hal::{SensorPlacement, SensorResponse};
+use nalgebra::Vector2;
+use std::sync::Arc;
+
+/// What the supervisor knows of one sensor, laid out for the loop: its
+/// response, a reading → distance table for infrared sensors (the same
+/// formula, so the same bits, without a logarithm per reading per loop),
+/// and its mount with the rotation worked out once.
+#[derive(Debug, Clone)]
+pub(super) struct SensorDecoder {
+    response: SensorResponse,
+    /// Distances for readings `lowest..table.len()`; empty where each
+    /// distance is computed when read.
+    table: Arc<[f64]>,
+    lowest: u32,
+    /// Distances below this are detections (`max range - 1 mm`).
+    detects_below_m: f64,
+    /// `(x, y)` of the mount, robot frame.
+    at: [f64; 2],
+    /// `(sin, cos)` of the mount's heading.
+    rotation: [f64; 2],
+    /// `(sin · 0, cos · 0)`: the obstacle point is the mount's transform
+    /// of `(d, 0)`, and these products keep its arithmetic exactly.
+    zero_terms: [f64; 2],
+}
+
+/// A reading the sensor cannot produce.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Implausible {
+    pub sensor: usize,
+    pub reading: u32,
+}
+
+/// The decoders for `sensors`, sharing one table between sensors with the
+/// same infrared response.
+pub(super) fn decoders(sensors: &[SensorPlacement]) -> Vec<SensorDecoder> {
+    let mut made: Vec<(SensorResponse, Arc<[f64]>)> = Vec::new();
+    sensors
+        .iter()
+        .map(|s| {
+            let (table, lowest) = match s.response {
+                SensorResponse::Infrared(ir) if ir.max_reading <= 1 << 16 => {
+                    let table = match made.iter().find(|(r, _)| *r == s.response) {
+                        Some((_, t)) => t.clone(),
+                        None => {
+                            // Readings below the floor are never looked up;
+                            // their entries only keep the indexing plain.
+                            let t: Arc<[f64]> =
+                                (0..=ir.max_reading).map(|r| ir.distance(r)).collect();
+                            made.push((s.response, t.clone()));
+                            t
+                        }
+                    };
+                    (table, ir.min_reading)
+                }
+                _ => (Arc::from(Vec::new()), 0),
+            };
+            let (sin, cos) = (s.heading_rad.sin(), s.heading_rad.cos());
+            SensorDecoder {
+                response: s.response,
+                table,
+                lowest,
+                detects_below_m: s.response.max_range_m() - 0.001,
+                at: [s.x_m, s.y_m],
+                rotation: [sin, cos],
+                zero_terms: [sin * 0.0, cos * 0.0],
+            }
+        })
+        .collect()
+}
+
+/// Fills `perception` from `readings` (one per decoder), or names the
+/// first reading its sensor cannot produce.
+pub(super) fn perceive(
+    decoders: &[SensorDecoder],
+    readings: &[u32],
+    perception: &mut Perception,
+) -> Result<(), Implausible> {
+    let Perception {
+        distances_m,
+        detections,
+        obstacle_points,
+    } = perception;
+    let rows = decoders
+        .iter()
+        .zip(readings)
+        .zip(distances_m.iter_mut())
+        .zip(detections.iter_mut())
+        .zip(obstacle_points.iter_mut());
+    for (sensor, ((((decoder, &reading), d_out), detected), point)) in rows.enumerate() {
+        let d = match decoder.table.get(reading as usize) {
+            Some(&d) if reading >= decoder.lowest => d,
+            _ if decoder.response.plausible(reading) => decoder.response.distance(reading),
+            _ => return Err(Implausible { sensor, reading }),
+        };
+        *d_out = d;
+        *detected = d < decoder.detects_below_m;
+        // `Pose::transform_point` of (d, 0), the rotation precomputed.
+        let [sin, cos] = decoder.rotation;
+        let [sin_0, cos_0] = decoder.zero_terms;
+        *point = Vector2::new(
+            cos * d - sin_0 + decoder.at[0],
+            sin * d + cos_0 + decoder.at[1],
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hal::{LinearResponse, RobotDescription};
+
+    #[test]
+    fn tabulated_distances_are_the_formulas_bits() {
+        let robot = RobotDescription::khepera_iii();
+        let decoders = decoders(&robot.sensors);
+        let n = robot.sensors.len();
+        let mut p = Perception {
+            distances_m: vec![0.0; n],
+            detections: vec![false; n],
+            obstacle_points: vec![Vector2::zeros(); n],
+        };
+        for reading in [18, 19, 100, 900, 3959, 3960] {
+            perceive(&decoders, &vec![reading; n], &mut p).unwrap();
+            let expected = robot.sensors[0].response.distance(reading);
+            assert!(p
+                .distances_m
+                .iter()
+                .all(|d| d.to_bits() == expected.to_bits()));
+            assert_eq!(p.detections[0], robot.sensors[0].response.detects(expected));
+        }
+    }
+
+    #[test]
+    fn readings_a_sensor_cannot_produce_are_named() {
+        let mut robot = RobotDescription::khepera_iii();
+        robot.sensors[8].response = SensorResponse::Linear(LinearResponse {
+            min_range_m: 0.02,
+            max_range_m: 4.0,
+            counts_per_m: 1000.0,
+        });
+        let decoders = decoders(&robot.sensors);
+        let mut p = Perception {
+            distances_m: vec![0.0; 9],
+            detections: vec![false; 9],
+            obstacle_points: vec![Vector2::zeros(); 9],
+        };
+        let mut readings = [18u32; 9];
+        readings[8] = 1500;
+        assert_eq!(perceive(&decoders, &readings, &mut p), Ok(()));
+        assert_eq!(p.distances_m[8], 1.5);
+        for (sensor, reading) in [(3, 17), (3, 3961), (8, 4002)] {
+            let mut bad = readings;
+            bad[sensor] = reading;
+            assert_eq!(
+                perceive(&decoders, &bad, &mut p),
+                Err(Implausible { sensor, reading })
+            );
+        }
+    }
+}
