@@ -49,17 +49,60 @@ impl Pose {
     /// a wheel base `base` (m): the reference's one-step kinematics, with
     /// the heading taken before the step and normalised after it.
     pub fn drive(&self, dl: f64, dr: f64, base: f64) -> Pose {
-        self.drive_rotated(dl, dr, base, self.theta.sin(), self.theta.cos())
+        self.drive_rotated(dl, dr, base, SinCos::of(self.theta)).0
     }
 
-    /// [`Pose::drive`] with `sin θ` and `cos θ` already at hand.
-    pub fn drive_rotated(&self, dl: f64, dr: f64, base: f64, sin: f64, cos: f64) -> Pose {
+    /// [`Pose::drive`] given the sine and cosine of this pose's heading;
+    /// also returns those of the new heading before normalisation, which
+    /// are the new heading's own whenever normalising left it as it was
+    /// (the usual case), so the next step can reuse them.
+    pub fn drive_rotated(&self, dl: f64, dr: f64, base: f64, rotation: SinCos) -> (Pose, SinCos) {
+        let rotation = rotation.reuse_for(self.theta);
         let dc = 0.5 * (dl + dr);
-        Pose::new(
-            self.x + dc * cos,
-            self.y + dc * sin,
-            normalize_angle(self.theta + (dr - dl) / base),
-        )
+        let turned = SinCos::of(self.theta + (dr - dl) / base);
+        let pose = Pose::new(
+            self.x + dc * rotation.cos,
+            self.y + dc * rotation.sin,
+            turned.normalized_angle(),
+        );
+        (pose, turned)
+    }
+}
+
+/// An angle with its sine and cosine, worked out once. Reusing one for the
+/// same angle (bit for bit) gives exactly what working them out again would.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SinCos {
+    /// The angle (rad).
+    pub angle: f64,
+    /// Its sine.
+    pub sin: f64,
+    /// Its cosine.
+    pub cos: f64,
+}
+
+impl SinCos {
+    /// The sine and cosine of `angle`.
+    pub fn of(angle: f64) -> Self {
+        SinCos {
+            angle,
+            sin: angle.sin(),
+            cos: angle.cos(),
+        }
+    }
+
+    /// These, if they are of `angle`; otherwise worked out for it.
+    pub fn reuse_for(self, angle: f64) -> Self {
+        if self.angle.to_bits() == angle.to_bits() {
+            self
+        } else {
+            SinCos::of(angle)
+        }
+    }
+
+    /// [`normalize_angle`] of the angle, from the sine and cosine at hand.
+    pub fn normalized_angle(&self) -> f64 {
+        self.sin.atan2(self.cos)
     }
 }
 

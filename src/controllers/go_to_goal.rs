@@ -1,7 +1,7 @@
 //! Go-to-goal: head straight for the goal.
 
 use super::{Command, HeadingTracker};
-use crate::geometry::Pose;
+use crate::geometry::{Pose, SinCos};
 use nalgebra::Vector2;
 
 /// Steers towards the goal: heading = the goal in the robot frame; kP 5,
@@ -23,26 +23,18 @@ impl Default for GoToGoal {
 impl GoToGoal {
     /// The goal (world frame) seen from the estimated pose (robot frame).
     pub fn heading(estimated: &Pose, goal: Vector2<f64>) -> Vector2<f64> {
-        Self::heading_and_rotation(estimated, goal).0
+        Self::heading_rotated(estimated, goal, SinCos::of(estimated.theta))
     }
 
-    /// [`GoToGoal::heading`], and the `(sin θ, cos θ)` of the estimated
-    /// heading it worked out on the way (for the next odometry update).
-    pub fn heading_and_rotation(
-        estimated: &Pose,
-        goal: Vector2<f64>,
-    ) -> (Vector2<f64>, (f64, f64)) {
-        // `estimated.inverse().transform_point(goal)`, with the inverse
-        // rotation's sine and cosine worked out once instead of twice
-        // (the same arithmetic, so the same bits).
-        let theta = -estimated.theta;
-        let (s, c) = (theta.sin(), theta.cos());
+    /// [`GoToGoal::heading`] given the sine and cosine of the estimated heading.
+    pub fn heading_rotated(estimated: &Pose, goal: Vector2<f64>, rotation: SinCos) -> Vector2<f64> {
+        let rotation = rotation.reuse_for(estimated.theta);
+        // `estimated.inverse().transform_point(goal)`: both rotate by -θ,
+        // whose sine and cosine are those of θ (sin is odd and cos even,
+        // exactly), worked out once instead of twice.
+        let (s, c) = (-rotation.sin, rotation.cos);
         let rotate = |v: Vector2<f64>| Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y);
-        // sin is odd and cos even, exactly: sin(-θ) = -sin θ, cos(-θ) = cos θ.
-        (
-            rotate(goal) + rotate(Vector2::new(-estimated.x, -estimated.y)),
-            (-s, c),
-        )
+        rotate(goal) + rotate(Vector2::new(-estimated.x, -estimated.y))
     }
 
     /// The command for a heading from [`GoToGoal::heading`].

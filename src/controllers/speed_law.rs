@@ -8,7 +8,7 @@
 //! 0.54 ULP). So the two agree except when the exact value lies near the
 //! midpoint between two doubles, where `pow` may round the other way. The
 //! exact residual (`s·s - x` for a square root, `x·x - p` for a square,
-//! both exactly representable, found with one fused multiply-add) tells
+//! worked out with Dekker's exact products) tells
 //! how far the exact value lies from the rounded one: within 0.45 ULP,
 //! the neighbouring double is more than 0.54 ULP away, so `pow` must
 //! return the same value. Anything closer to a midpoint, and anything
@@ -69,7 +69,7 @@ fn sqrt_if_pow_agrees(x: f64) -> Option<f64> {
     let s = x.sqrt();
     let ulp = ulp_if_plain(s)?;
     // √x = s + δ with δ = -(s² - x)/(s + √x) ≈ -(s² - x)/(2s).
-    let residual = s.mul_add(s, -x);
+    let residual = square_minus(s, x);
     (residual.abs() <= SAFE_ULPS * 2.0 * s * ulp).then_some(s)
 }
 
@@ -77,9 +77,24 @@ fn sqrt_if_pow_agrees(x: f64) -> Option<f64> {
 fn square_if_pow_agrees(x: f64) -> Option<f64> {
     let p = x * x;
     let ulp = ulp_if_plain(p)?;
-    // x² = p + (x·x - p), the rounding error exactly.
-    let residual = x.mul_add(x, -p);
+    // x² = p + (x² - p), the product's rounding error.
+    let residual = square_minus(x, p);
     (residual.abs() <= SAFE_ULPS * ulp).then_some(p)
+}
+
+/// `v² - w` for `w` within a few ULPs of `v²`, to far better than the
+/// 0.05 ULP the callers' margin needs (it is what a fused multiply-add
+/// would give, without the library call a baseline x86-64 build makes
+/// for one). Dekker's split: `v = hi + lo` with 26 and 27 significant
+/// bits, so `hi·hi`, `hi·lo` and `lo·lo` are exact, and `hi·hi - w` is
+/// exact too (the two lie within a factor of two of each other).
+#[inline]
+fn square_minus(v: f64, w: f64) -> f64 {
+    const SPLIT: f64 = 134_217_729.0; // 2^27 + 1
+    let t = SPLIT * v;
+    let hi = t - (t - v);
+    let lo = v - hi;
+    ((hi * hi - w) + 2.0 * hi * lo) + lo * lo
 }
 
 #[cfg(test)]
@@ -133,6 +148,19 @@ mod tests {
         if SHORTCUT {
             // The shortcut is taken about nine times in ten.
             assert!(half > n * 8 / 10 && two > n * 8 / 10, "{half} {two}");
+        }
+    }
+
+    #[test]
+    fn the_split_residual_is_the_fused_multiply_adds() {
+        let mut state = 5;
+        for _ in 0..100_000 {
+            let u = (xorshift(&mut state) >> 11) as f64 / (1u64 << 53) as f64;
+            let x = 1.0 + 40.0 * u;
+            let s = x.sqrt();
+            assert_eq!(square_minus(s, x), s.mul_add(s, -x), "sqrt {x:e}");
+            let p = x * x;
+            assert_eq!(square_minus(x, p), x.mul_add(x, -p), "square {x:e}");
         }
     }
 

@@ -161,13 +161,10 @@ pub struct Supervisor {
     readings: Vec<u32>,
     perception: Perception,
     headings: Headings,
-    /// Whether `headings` other than go-to-goal are this loop's: they are
+    /// Which of `headings` other than go-to-goal are this loop's: each is
     /// worked out only when the state machine or the active controller
-    /// looks at them (the values are the same either way).
-    others_fresh: bool,
-    /// `(sin θ, cos θ)` of the estimated heading, when this loop already
-    /// worked them out; the next odometry update needs them.
-    pose_rotation: Option<(f64, f64)>,
+    /// looks at it (the values are the same either way).
+    fresh: Fresh,
     go_to_goal: GoToGoal,
     avoid_obstacles: AvoidObstacles,
     follow_wall: FollowWall,
@@ -224,8 +221,7 @@ impl Supervisor {
                 follow_left: idle_wall,
                 follow_right: idle_wall,
             },
-            others_fresh: false,
-            pose_rotation: None,
+            fresh: Fresh::default(),
             go_to_goal: GoToGoal::default(),
             avoid_obstacles: AvoidObstacles::new(&robot.sensors),
             follow_wall: FollowWall::default(),
@@ -259,27 +255,23 @@ impl Supervisor {
         if self.state == State::AtGoal {
             return Ok(self.idle_report());
         }
-        if self.state != State::GoToGoal {
-            self.ensure_other_headings();
-        }
+        let (now, v_max) = (self.time_s, self.v_max);
         let raw = match self.state {
-            State::GoToGoal => {
-                self.go_to_goal
-                    .execute(self.headings.go_to_goal, self.time_s, self.v_max)
-            }
+            State::GoToGoal => self
+                .go_to_goal
+                .execute(self.headings.go_to_goal, now, v_max),
             State::AvoidObstacles => {
-                self.avoid_obstacles
-                    .execute(self.headings.avoid_obstacles, self.time_s, self.v_max)
+                let heading = self.avoid_heading();
+                self.avoid_obstacles.execute(heading, now, v_max)
             }
             State::SlideLeft => {
-                self.follow_wall
-                    .execute(self.headings.follow_left.heading, self.time_s, self.v_max)
+                let heading = self.wall(Side::Left).heading;
+                self.follow_wall.execute(heading, now, v_max)
             }
-            State::SlideRight => self.follow_wall.execute(
-                self.headings.follow_right.heading,
-                self.time_s,
-                self.v_max,
-            ),
+            State::SlideRight => {
+                let heading = self.wall(Side::Right).heading;
+                self.follow_wall.execute(heading, now, v_max)
+            }
             State::AtGoal => Command::default(),
         };
         if !(raw.v_m_s.is_finite() && raw.omega_rad_s.is_finite()) {
@@ -325,45 +317,52 @@ impl Supervisor {
         let ticks = robot
             .read_wheel_encoders()
             .map_err(SupervisorError::Hardware)?;
-        match self.pose_rotation.take() {
-            Some((sin, cos)) => self.odometry.update_rotated(ticks, sin, cos),
-            None => self.odometry.update(ticks),
-        };
+        self.odometry.update(ticks);
         Ok(())
     }
 
     fn update_headings(&mut self) {
-        let (heading, rotation) = GoToGoal::heading_and_rotation(&self.odometry.pose, self.goal);
-        self.headings.go_to_goal = heading;
-        self.pose_rotation = Some(rotation);
-        self.others_fresh = false;
+        let rotation = self.odometry.rotation();
+        self.headings.go_to_goal =
+            GoToGoal::heading_rotated(&self.odometry.pose, self.goal, rotation);
+        self.fresh = Fresh::default();
     }
 
-    /// The avoid-obstacles and follow-wall headings for this loop's perception.
-    fn other_headings(&self) -> (Vector2<f64>, WallEstimate, WallEstimate) {
-        (
-            self.avoid_obstacles.heading(&self.perception),
-            self.follow_wall.estimate(
-                Side::Left,
-                &self.config.slide_left_sensors,
-                &self.perception,
-            ),
-            self.follow_wall.estimate(
-                Side::Right,
-                &self.config.slide_right_sensors,
-                &self.perception,
-            ),
-        )
-    }
-
-    fn ensure_other_headings(&mut self) {
-        if !self.others_fresh {
-            let (ao, left, right) = self.other_headings();
-            self.headings.avoid_obstacles = ao;
-            self.headings.follow_left = left;
-            self.headings.follow_right = right;
-            self.others_fresh = true;
+    /// This loop's avoid-obstacles heading.
+    fn avoid_heading(&mut self) -> Vector2<f64> {
+        if !self.fresh.avoid_obstacles {
+            self.headings.avoid_obstacles = self.avoid_obstacles.heading(&self.perception);
+            self.fresh.avoid_obstacles = true;
         }
+        self.headings.avoid_obstacles
+    }
+
+    /// This loop's wall estimate for following on `side`.
+    fn wall(&mut self, side: Side) -> WallEstimate {
+        let (fresh, sensors, estimate) = match side {
+            Side::Left => (
+                &mut self.fresh.follow_left,
+                &self.config.slide_left_sensors,
+                &mut self.headings.follow_left,
+            ),
+            Side::Right => (
+                &mut self.fresh.follow_right,
+                &self.config.slide_right_sensors,
+                &mut self.headings.follow_right,
+            ),
+        };
+        if !*fresh {
+            *estimate = self.follow_wall.estimate(side, sensors, &self.perception);
+            *fresh = true;
+        }
+        *estimate
+    }
+
+    /// Whether sliding on `side` leads between the obstacle and the goal.
+    fn slides_towards_goal(&mut self, side: Side) -> bool {
+        let ao = self.avoid_heading();
+        let fw = self.wall(side).heading;
+        slides_towards_goal(self.headings.go_to_goal, ao, fw)
     }
 
     /// The conditions the state machine sees this loop.
@@ -410,12 +409,14 @@ impl Supervisor {
                 State::AtGoal => false,
             };
         if slides_matter {
-            self.ensure_other_headings();
-            let h = &self.headings;
-            c.slide_left =
-                slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_left.heading);
-            c.slide_right =
-                slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_right.heading);
+            // A slide is left only for want of its own side's slide.
+            let (left, right) = match self.state {
+                State::SlideLeft => (true, false),
+                State::SlideRight => (false, true),
+                _ => (true, true),
+            };
+            c.slide_left = left && self.slides_towards_goal(Side::Left);
+            c.slide_right = right && self.slides_towards_goal(Side::Right);
         }
         let next = next_state(self.state, &c);
         self.set_state(next);
@@ -472,15 +473,33 @@ impl Supervisor {
 
     /// Every controller's heading this loop.
     pub fn headings(&self) -> Headings {
-        if self.others_fresh {
-            return self.headings;
-        }
-        let (avoid_obstacles, follow_left, follow_right) = self.other_headings();
+        let (h, fresh) = (&self.headings, &self.fresh);
+        let wall = |fresh: bool, side, sensors: &[usize], known: WallEstimate| {
+            if fresh {
+                known
+            } else {
+                self.follow_wall.estimate(side, sensors, &self.perception)
+            }
+        };
         Headings {
-            go_to_goal: self.headings.go_to_goal,
-            avoid_obstacles,
-            follow_left,
-            follow_right,
+            go_to_goal: h.go_to_goal,
+            avoid_obstacles: if fresh.avoid_obstacles {
+                h.avoid_obstacles
+            } else {
+                self.avoid_obstacles.heading(&self.perception)
+            },
+            follow_left: wall(
+                fresh.follow_left,
+                Side::Left,
+                &self.config.slide_left_sensors,
+                h.follow_left,
+            ),
+            follow_right: wall(
+                fresh.follow_right,
+                Side::Right,
+                &self.config.slide_right_sensors,
+                h.follow_right,
+            ),
         }
     }
 
@@ -488,6 +507,14 @@ impl Supervisor {
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
+}
+
+/// Which headings besides go-to-goal have been worked out this loop.
+#[derive(Debug, Clone, Copy, Default)]
+struct Fresh {
+    avoid_obstacles: bool,
+    follow_left: bool,
+    follow_right: bool,
 }
 
 /// The reference's slide test: sliding along `fw` keeps between the

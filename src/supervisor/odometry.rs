@@ -1,6 +1,6 @@
 //! Dead reckoning from wheel encoder ticks.
 
-use crate::geometry::Pose;
+use crate::geometry::{Pose, SinCos};
 
 /// Integrates encoder tick changes into an estimated pose.
 #[derive(Debug, Clone, PartialEq)]
@@ -8,6 +8,9 @@ pub struct Odometry {
     /// The current estimate (world frame).
     pub pose: Pose,
     prev_ticks: [i64; 2],
+    /// The sine and cosine of the last angle worked out (the heading, or
+    /// the heading before its last normalisation).
+    rotation: SinCos,
     wheel_radius_m: f64,
     wheel_base_m: f64,
     ticks_per_revolution: f64,
@@ -24,6 +27,7 @@ impl Odometry {
         Odometry {
             pose,
             prev_ticks: [0, 0],
+            rotation: SinCos::of(pose.theta),
             wheel_radius_m,
             wheel_base_m,
             ticks_per_revolution: ticks_per_revolution as f64,
@@ -32,13 +36,6 @@ impl Odometry {
 
     /// Folds in the encoder readings `[left, right]` and returns the new estimate.
     pub fn update(&mut self, ticks: [i64; 2]) -> Pose {
-        let (sin, cos) = (self.pose.theta.sin(), self.pose.theta.cos());
-        self.update_rotated(ticks, sin, cos)
-    }
-
-    /// [`Odometry::update`] with the sine and cosine of the current
-    /// estimate's heading already at hand.
-    pub fn update_rotated(&mut self, ticks: [i64; 2], sin: f64, cos: f64) -> Pose {
         let travel = |now: i64, before: i64| {
             2.0 * core::f64::consts::PI
                 * self.wheel_radius_m
@@ -46,9 +43,21 @@ impl Odometry {
         };
         let dl = travel(ticks[0], self.prev_ticks[0]);
         let dr = travel(ticks[1], self.prev_ticks[1]);
-        self.pose = self.pose.drive_rotated(dl, dr, self.wheel_base_m, sin, cos);
+        let (pose, turned) = self
+            .pose
+            .drive_rotated(dl, dr, self.wheel_base_m, self.rotation);
+        self.pose = pose;
+        self.rotation = turned;
         self.prev_ticks = ticks;
         self.pose
+    }
+
+    /// The sine and cosine of the estimate's heading (worked out once per
+    /// heading, and usually not at all: normalising the heading after a
+    /// step mostly leaves it as it was, so the step's own serve).
+    pub fn rotation(&mut self) -> SinCos {
+        self.rotation = self.rotation.reuse_for(self.pose.theta);
+        self.rotation
     }
 }
 
