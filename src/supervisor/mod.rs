@@ -161,7 +161,7 @@ pub struct Supervisor {
     readings: Vec<u32>,
     perception: Perception,
     headings: Headings,
-    /// Which of `headings` other than go-to-goal are this loop's: each is
+    /// Which of `headings` are this loop's: each is
     /// worked out only when the state machine or the active controller
     /// looks at it (the values are the same either way).
     fresh: Fresh,
@@ -250,16 +250,17 @@ impl Supervisor {
             let _ = robot.set_wheel_drive_rates(0.0, 0.0);
             return Err(e);
         }
-        self.update_headings();
+        self.fresh = Fresh::default();
         self.update_state();
         if self.state == State::AtGoal {
             return Ok(self.idle_report());
         }
         let (now, v_max) = (self.time_s, self.v_max);
         let raw = match self.state {
-            State::GoToGoal => self
-                .go_to_goal
-                .execute(self.headings.go_to_goal, now, v_max),
+            State::GoToGoal => {
+                let heading = self.go_to_goal_heading();
+                self.go_to_goal.execute(heading, now, v_max)
+            }
             State::AvoidObstacles => {
                 let heading = self.avoid_heading();
                 self.avoid_obstacles.execute(heading, now, v_max)
@@ -321,11 +322,15 @@ impl Supervisor {
         Ok(())
     }
 
-    fn update_headings(&mut self) {
-        let rotation = self.odometry.rotation();
-        self.headings.go_to_goal =
-            GoToGoal::heading_rotated(&self.odometry.pose, self.goal, rotation);
-        self.fresh = Fresh::default();
+    /// This loop's go-to-goal heading.
+    fn go_to_goal_heading(&mut self) -> Vector2<f64> {
+        if !self.fresh.go_to_goal {
+            let rotation = self.odometry.rotation();
+            self.headings.go_to_goal =
+                GoToGoal::heading_rotated(&self.odometry.pose, self.goal, rotation);
+            self.fresh.go_to_goal = true;
+        }
+        self.headings.go_to_goal
     }
 
     /// This loop's avoid-obstacles heading.
@@ -362,7 +367,8 @@ impl Supervisor {
     fn slides_towards_goal(&mut self, side: Side) -> bool {
         let ao = self.avoid_heading();
         let fw = self.wall(side).heading;
-        slides_towards_goal(self.headings.go_to_goal, ao, fw)
+        let gtg = self.go_to_goal_heading();
+        slides_towards_goal(gtg, ao, fw)
     }
 
     /// The conditions the state machine sees this loop.
@@ -482,7 +488,11 @@ impl Supervisor {
             }
         };
         Headings {
-            go_to_goal: h.go_to_goal,
+            go_to_goal: if fresh.go_to_goal {
+                h.go_to_goal
+            } else {
+                GoToGoal::heading(&self.odometry.pose, self.goal)
+            },
             avoid_obstacles: if fresh.avoid_obstacles {
                 h.avoid_obstacles
             } else {
@@ -509,9 +519,10 @@ impl Supervisor {
     }
 }
 
-/// Which headings besides go-to-goal have been worked out this loop.
+/// Which headings have been worked out this loop.
 #[derive(Debug, Clone, Copy, Default)]
 struct Fresh {
+    go_to_goal: bool,
     avoid_obstacles: bool,
     follow_left: bool,
     follow_right: bool,

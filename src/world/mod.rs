@@ -205,6 +205,7 @@ impl World {
         self.robots.push(SimRobot {
             description,
             pose,
+            rotation: crate::geometry::SinCos::of(pose.theta),
             wheel_rates_rad_s: [0.0; 2],
             revolutions: [0.0; 2],
             ticks: [0; 2],

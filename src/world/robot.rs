@@ -1,7 +1,7 @@
 //! A simulated robot's physical state, and its HAL implementation.
 
 use super::Scene;
-use crate::geometry::Pose;
+use crate::geometry::{Pose, SinCos};
 use crate::hal::{ErrorType, ProximitySensors, RobotDescription, WheelDrive, WheelEncoders};
 use core::convert::Infallible;
 use parry2d_f64::bounding_volume::Aabb;
@@ -14,6 +14,10 @@ use rapier2d_f64::prelude::{Collider, ColliderHandle, Ray, RigidBodyHandle, Vect
 pub struct SimRobot {
     pub(crate) description: RobotDescription,
     pub(crate) pose: Pose,
+    /// The sine and cosine of the last heading worked out: the pose's own,
+    /// or its heading before the last normalisation (which mostly is the
+    /// same angle); reused whenever it is of the pose's heading.
+    pub(crate) rotation: SinCos,
     pub(crate) wheel_rates_rad_s: [f64; 2],
     pub(crate) revolutions: [f64; 2],
     pub(crate) ticks: [i64; 2],
@@ -88,7 +92,8 @@ impl SimRobot {
         // The robot's rotation once, not once per sensor; each beam's
         // direction by the angle-sum identities from the sensor's own
         // (constant) rotation, instead of a sine and cosine per beam.
-        let (s, c) = (self.pose.theta.sin(), self.pose.theta.cos());
+        self.rotation = self.rotation.reuse_for(self.pose.theta);
+        let (s, c) = (self.rotation.sin, self.rotation.cos);
         for (sensor, &(sh, ch)) in self.description.sensors.iter().zip(&self.mount_rotations) {
             let (mx, my) = (
                 c * sensor.x_m - s * sensor.y_m + self.pose.x,
@@ -146,9 +151,12 @@ impl SimRobot {
             // rather than wraps on absurd values.
             *tick = (*rev * n) as i64;
         }
-        self.pose = self
-            .pose
-            .drive(travel[0], travel[1], self.description.wheel_base_m);
+        (self.pose, self.rotation) = self.pose.drive_rotated(
+            travel[0],
+            travel[1],
+            self.description.wheel_base_m,
+            self.rotation,
+        );
     }
 }
 
