@@ -1,6 +1,7 @@
 //! One world step (motion, collision detection, nine IR ray casts) plus the
 //! robot's control loop, for one robot on the conformance map `seed_0000`,
-//! averaged over its real run.
+//! averaged over its real run; and the sensor update alone (collision test
+//! and nine ray casts) at the poses of that run.
 //!
 //! `cargo bench --bench world_step`
 
@@ -10,6 +11,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use sobot::hal::RobotDescription;
 use sobot::map::Map;
 use sobot::sim::{RunOptions, Simulation};
+use sobot::world::World;
+use std::hint::black_box;
 
 fn world_step(c: &mut Criterion) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/seed_0000.toml");
@@ -20,6 +23,18 @@ fn world_step(c: &mut Criterion) {
     let mut sim = make();
     c.bench_function("world_step/seed_0000", |b| {
         b.iter_custom(|iters| common::time_steps(iters, &mut sim, &make))
+    });
+
+    // The poses the robot passes through on that run, visited in turn.
+    let poses: Vec<_> = make().run(true).samples.iter().map(|s| s.pose).collect();
+    let mut world = World::from_map(&map, &spec).expect("world builds");
+    let mut next = 0;
+    c.bench_function("world_step/sensor_update", |b| {
+        b.iter(|| {
+            next = (next + 1) % poses.len();
+            world.place_robot(0, poses[next]).expect("robot 0 exists");
+            black_box(world.sense())
+        })
     });
 }
 

@@ -20,7 +20,7 @@ mod robot;
 pub(crate) use obstacles::collider_problem;
 pub use robot::SimRobot;
 
-use crate::geometry::Pose;
+use crate::geometry::{Pose, SinCos};
 use crate::hal::RobotDescription;
 use crate::map::{Map, Obstacle};
 use parry2d_f64::bounding_volume::{Aabb, BoundingVolume};
@@ -67,9 +67,9 @@ pub struct World {
     changed_robots: Vec<ColliderHandle>,
     pair_events: Vec<BroadPhasePairEvent>,
     robots: Vec<SimRobot>,
-    /// Robot index by collider index (`usize::MAX` for obstacles), to
-    /// reuse a robot's box of this step instead of recomputing it.
-    robot_of_collider: Vec<usize>,
+    /// Every collider's box in the world, by collider slot: an
+    /// obstacle's from when it was added, a robot's from its last move.
+    boxes: Vec<Aabb>,
     obstacles: Vec<ColliderHandle>,
     time_s: f64,
 }
@@ -103,7 +103,7 @@ impl World {
             changed_robots: Vec::new(),
             pair_events: Vec::new(),
             robots: Vec::new(),
-            robot_of_collider: Vec::new(),
+            boxes: Vec::new(),
             obstacles: Vec::new(),
             time_s: 0.0,
         }
@@ -145,6 +145,9 @@ impl World {
     pub fn add_obstacle(&mut self, obstacle: &Obstacle) -> Result<(), String> {
         let collider = obstacles::collider(obstacle)?;
         let handle = self.colliders.insert(collider);
+        if let Some(c) = self.colliders.get(handle) {
+            set_box(&mut self.boxes, handle, c.compute_aabb());
+        }
         self.obstacles.push(handle);
         self.changed_obstacles.push(handle);
         Ok(())
@@ -164,6 +167,11 @@ impl World {
         description
             .validate()
             .map_err(|message| WorldError::Robot { index, message })?;
+        let reach_m = description
+            .body
+            .iter()
+            .map(|p| p[0].hypot(p[1]))
+            .fold(0.0, f64::max);
         let hull: Vec<Vector> = description
             .body
             .iter()
@@ -186,11 +194,6 @@ impl World {
             &mut self.bodies,
         );
         self.changed_robots.push(collider);
-        let slot = collider.into_raw_parts().0 as usize;
-        if self.robot_of_collider.len() <= slot {
-            self.robot_of_collider.resize(slot + 1, usize::MAX);
-        }
-        self.robot_of_collider[slot] = index;
         let n = description.sensors.len();
         let readings = description
             .sensors
@@ -205,7 +208,8 @@ impl World {
         self.robots.push(SimRobot {
             description,
             pose,
-            rotation: crate::geometry::SinCos::of(pose.theta),
+            rotation: SinCos::of(pose.theta),
+            reach_m,
             wheel_rates_rad_s: [0.0; 2],
             revolutions: [0.0; 2],
             ticks: [0; 2],
@@ -245,18 +249,60 @@ impl World {
         self.collide_and_sense();
     }
 
+    /// Puts robot `index` at `pose` by hand (a scripted scenario, a test):
+    /// its body follows, and the next [`World::step`] or [`World::sense`]
+    /// sees it there. Its wheels, encoders and flags are left as they were.
+    ///
+    /// # Errors
+    /// [`WorldError::Robot`] when there is no such robot or the pose is not
+    /// finite.
+    pub fn place_robot(&mut self, index: usize, pose: Pose) -> Result<(), WorldError> {
+        let problem = |message: &str| WorldError::Robot {
+            index,
+            message: message.into(),
+        };
+        if !(pose.x.is_finite() && pose.y.is_finite() && pose.theta.is_finite()) {
+            return Err(problem("the pose must be finite"));
+        }
+        let robot = self
+            .robots
+            .get_mut(index)
+            .ok_or_else(|| problem("no such robot"))?;
+        robot.pose = pose;
+        robot.rotation = robot.rotation.reuse_for(pose.theta);
+        if let Some(body) = self.bodies.get_mut(robot.body) {
+            body.set_position(to_rapier_rotated(pose, robot.rotation), true);
+        }
+        self.bodies
+            .propagate_modified_body_positions_to_colliders(&mut self.colliders);
+        if let Some(c) = self.colliders.get(robot.collider) {
+            robot.aabb = c.compute_aabb();
+            set_box(&mut self.boxes, robot.collider, robot.aabb);
+        }
+        self.changed_robots.push(robot.collider);
+        Ok(())
+    }
+
+    /// Collision detection and every moving robot's sensor readings at the
+    /// poses as they are, without moving anything or advancing time (the
+    /// second half of a [`World::step`]). Returns whether a robot collided.
+    pub fn sense(&mut self) -> bool {
+        self.update_broad_phase();
+        self.collide_and_sense()
+    }
+
     /// Advances the world by `dt_s` seconds. Returns whether any robot
     /// collided in this step.
     pub fn step(&mut self, dt_s: f64) -> bool {
         for robot in self.robots.iter_mut().filter(|r| r.moving()) {
             robot.drive(dt_s);
             if let Some(body) = self.bodies.get_mut(robot.body) {
-                body.set_position(to_rapier(robot.pose), true);
+                robot.rotation = robot.rotation.reuse_for(robot.pose.theta);
+                body.set_position(to_rapier_rotated(robot.pose, robot.rotation), true);
             }
             self.changed_robots.push(robot.collider);
         }
-        self.update_broad_phase();
-        let collided = self.collide_and_sense();
+        let collided = self.sense();
         self.time_s += dt_s;
         collided
     }
@@ -275,6 +321,7 @@ impl World {
         for robot in self.robots.iter_mut().filter(|r| r.moving()) {
             if let Some(c) = self.colliders.get(robot.collider) {
                 robot.aabb = c.compute_aabb();
+                set_box(&mut self.boxes, robot.collider, robot.aabb);
             }
         }
         let params = IntegrationParameters {
@@ -309,6 +356,7 @@ impl World {
             narrow_phase: &self.narrow_phase,
             bodies: &self.bodies,
             colliders: &self.colliders,
+            boxes: &self.boxes,
         }
     }
 
@@ -319,6 +367,7 @@ impl World {
             narrow_phase: &self.narrow_phase,
             bodies: &self.bodies,
             colliders: &self.colliders,
+            boxes: &self.boxes,
         };
         (scene, &mut self.robots)
     }
@@ -366,17 +415,12 @@ impl World {
         };
         let mut best = below_m;
         let mut found = None;
-        self.scene()
-            .near(own_aabb.loosened(reach), robot.collider, |handle, other| {
+        self.scene().near(
+            own_aabb.loosened(reach),
+            robot.collider,
+            |_, other, other_aabb| {
                 // The gap between the boxes bounds the gap between the shapes from below.
-                let other_aabb = match self
-                    .robot_of_collider
-                    .get(handle.into_raw_parts().0 as usize)
-                {
-                    Some(&r) if r != usize::MAX => self.robots[r].aabb,
-                    _ => other.compute_aabb(),
-                };
-                if aabb_gap(&own_aabb, &other_aabb) >= best {
+                if aabb_gap(&own_aabb, other_aabb) >= best {
                     return;
                 }
                 if let Ok(d) = parry2d_f64::query::distance(
@@ -390,7 +434,8 @@ impl World {
                         found = Some(d.distance);
                     }
                 }
-            });
+            },
+        );
         found
     }
 
@@ -434,16 +479,17 @@ pub(crate) struct Scene<'a> {
     narrow_phase: &'a NarrowPhase,
     bodies: &'a RigidBodySet,
     colliders: &'a ColliderSet,
+    boxes: &'a [Aabb],
 }
 
 impl Scene<'_> {
     /// Calls `f` with every collider but `exclude` whose (slightly
-    /// fattened) box in the broad phase touches `aabb`.
+    /// fattened) box in the broad phase touches `aabb`, and its exact box.
     pub(crate) fn near(
         &self,
         aabb: Aabb,
         exclude: ColliderHandle,
-        mut f: impl FnMut(ColliderHandle, &Collider),
+        mut f: impl FnMut(ColliderHandle, &Collider, &Aabb),
     ) {
         for index in self.indexes {
             let query = index.as_query_pipeline(
@@ -453,7 +499,10 @@ impl Scene<'_> {
                 QueryFilter::default().exclude_collider(exclude),
             );
             for (h, c) in query.intersect_aabb_conservative(aabb) {
-                f(h, c);
+                match self.boxes.get(h.into_raw_parts().0 as usize) {
+                    Some(b) => f(h, c, b),
+                    None => f(h, c, &c.compute_aabb()),
+                }
             }
         }
     }
@@ -476,14 +525,16 @@ impl Scene<'_> {
         best
     }
 
-    /// Whether collider `own` (whose box is `own_aabb`) overlaps any of
-    /// `candidates`: exactly the test rapier's narrow phase runs for a
-    /// sensor pair.
+    /// Whether collider `own` (whose box is `own_aabb`, and whose shape
+    /// lies within `reach_m` of its origin) overlaps any of `candidates`
+    /// (with their boxes): exactly the test rapier's narrow phase runs for
+    /// a sensor pair, asked only of solids that come within reach.
     pub(crate) fn overlaps_any(
         &self,
         own: ColliderHandle,
         own_aabb: &Aabb,
-        candidates: &[ColliderHandle],
+        reach_m: f64,
+        candidates: &[(ColliderHandle, Aabb)],
     ) -> bool {
         let Some(me) = self.colliders.get(own) else {
             return false;
@@ -491,8 +542,17 @@ impl Scene<'_> {
         let dispatcher = self.narrow_phase.query_dispatcher();
         candidates
             .iter()
-            .filter_map(|&h| self.colliders.get(h))
-            .filter(|other| other.compute_aabb().intersects(own_aabb))
+            .filter(|(_, aabb)| aabb.intersects(own_aabb))
+            .filter_map(|&(h, _)| self.colliders.get(h))
+            // Further than the reach (and a micrometre, far beyond the
+            // intersection test's tolerance) from the origin: apart for sure.
+            .filter(|other| {
+                let origin = me.position().translation;
+                other
+                    .shape()
+                    .distance_to_point(other.position(), origin, true)
+                    <= reach_m + 1e-6
+            })
             .any(|other| {
                 let relative = me.position().inv_mul(other.position());
                 dispatcher
@@ -517,8 +577,27 @@ fn aabb_gap(a: &Aabb, b: &Aabb) -> f64 {
 /// Below this many robots, sensing runs on one thread.
 const PARALLEL_FROM: usize = 64;
 
+/// Records `aabb` as the box of collider `handle`.
+fn set_box(boxes: &mut Vec<Aabb>, handle: ColliderHandle, aabb: Aabb) {
+    let slot = handle.into_raw_parts().0 as usize;
+    if boxes.len() <= slot {
+        boxes.resize(slot + 1, Aabb::new_invalid());
+    }
+    boxes[slot] = aabb;
+}
+
 fn to_rapier(p: Pose) -> rapier2d_f64::prelude::Pose {
     rapier2d_f64::prelude::Pose::new(Vector::new(p.x, p.y), p.theta)
+}
+
+/// [`to_rapier`] given the sine and cosine of the heading (rapier's
+/// rotation from an angle is exactly these: `(cos θ, sin θ)`).
+fn to_rapier_rotated(p: Pose, rotation: SinCos) -> rapier2d_f64::prelude::Pose {
+    debug_assert_eq!(rotation.angle.to_bits(), p.theta.to_bits());
+    rapier2d_f64::prelude::Pose::from_parts(
+        Vector::new(p.x, p.y),
+        rapier2d_f64::prelude::Rotation::from_cos_sin_unchecked(rotation.cos, rotation.sin),
+    )
 }
 
 #[cfg(test)]
@@ -605,6 +684,48 @@ mod tests {
         world.step(0.05);
         // 2 · 0.05 rad = 0.1 rad = 0.0159 rev · 2765 = 44.006 ticks
         assert_eq!(world.robots()[0].ticks(), [44, -44]);
+    }
+
+    #[test]
+    fn a_robot_placed_by_hand_senses_and_collides_where_it_was_put() {
+        let mut world =
+            World::from_map(&wall_ahead(5.0), &RobotDescription::khepera_iii()).unwrap();
+        assert_eq!(world.robots()[0].readings()[3], 18);
+        // Up to 0.05 m from the wall, as if it had started there.
+        world.place_robot(0, Pose::new(4.95, 0.0, 0.0)).unwrap();
+        assert!(!world.sense());
+        let near = World::from_map(&wall_ahead(0.05), &RobotDescription::khepera_iii()).unwrap();
+        assert_eq!(world.robots()[0].readings(), near.robots()[0].readings());
+        assert_eq!(world.time_s(), 0.0);
+        // Into the wall: a collision at the next sense, nothing moved.
+        world.place_robot(0, Pose::new(5.05, 0.0, 0.0)).unwrap();
+        assert!(world.sense());
+        assert!(world.robots()[0].collided());
+        assert!(world.place_robot(1, Pose::default()).is_err());
+        assert!(world.place_robot(0, Pose::new(f64::NAN, 0.0, 0.0)).is_err());
+    }
+
+    #[test]
+    fn rapier_poses_from_a_known_rotation_are_the_same_bits() {
+        for theta in [
+            0.0,
+            -0.0,
+            1e-300,
+            0.3,
+            -2.9,
+            core::f64::consts::PI,
+            7.5,
+            -1e6,
+        ] {
+            let p = Pose::new(1.5, -2.0, theta);
+            let (a, b) = (to_rapier(p), to_rapier_rotated(p, SinCos::of(theta)));
+            assert_eq!(
+                [a.rotation.re, a.rotation.im].map(f64::to_bits),
+                [b.rotation.re, b.rotation.im].map(f64::to_bits),
+                "{theta}"
+            );
+            assert_eq!(a.translation, b.translation);
+        }
     }
 
     #[test]

@@ -4,7 +4,7 @@ use super::Scene;
 use crate::geometry::{Pose, SinCos};
 use crate::hal::{ErrorType, ProximitySensors, RobotDescription, WheelDrive, WheelEncoders};
 use core::convert::Infallible;
-use parry2d_f64::bounding_volume::Aabb;
+use parry2d_f64::bounding_volume::{Aabb, BoundingVolume};
 use rapier2d_f64::prelude::{Collider, ColliderHandle, Ray, RigidBodyHandle, Vector};
 
 /// One simulated robot: its true pose, wheels, encoders and sensor
@@ -18,6 +18,8 @@ pub struct SimRobot {
     /// or its heading before the last normalisation (which mostly is the
     /// same angle); reused whenever it is of the pose's heading.
     pub(crate) rotation: SinCos,
+    /// How far the body reaches from the robot's origin (m).
+    pub(crate) reach_m: f64,
     pub(crate) wheel_rates_rad_s: [f64; 2],
     pub(crate) revolutions: [f64; 2],
     pub(crate) ticks: [i64; 2],
@@ -31,8 +33,8 @@ pub struct SimRobot {
     pub(crate) mount_rotations: Vec<(f64, f64)>,
     /// Scratch: this step's sensor rays (kept to avoid allocating per step).
     pub(crate) rays: Vec<Ray>,
-    /// Scratch: the colliders near the beams.
-    pub(crate) nearby: Vec<ColliderHandle>,
+    /// Scratch: the colliders near the body and beams, with their boxes.
+    pub(crate) nearby: Vec<(ColliderHandle, Aabb)>,
     pub(crate) body: RigidBodyHandle,
     pub(crate) collider: ColliderHandle,
 }
@@ -113,17 +115,21 @@ impl SimRobot {
         let around = Aabb::new(lo.min(self.aabb.mins), hi.max(self.aabb.maxs));
         self.nearby.clear();
         let nearby = &mut self.nearby;
-        scene.near(around, self.collider, |h, _| nearby.push(h));
-        if scene.overlaps_any(self.collider, &self.aabb, &self.nearby) {
+        scene.near(around, self.collider, |h, _, b| nearby.push((h, *b)));
+        if scene.overlaps_any(self.collider, &self.aabb, self.reach_m, &self.nearby) {
             self.collided = true;
             return true;
         }
         let colliders = scene.colliders();
         for (i, (sensor, ray)) in self.description.sensors.iter().zip(&self.rays).enumerate() {
+            // A solid whose box the beam's own box misses cannot be hit.
+            let end = ray.origin + ray.dir;
+            let beam = Aabb::new(ray.origin.min(end), ray.origin.max(end));
             let toi = self
                 .nearby
                 .iter()
-                .filter_map(|&h| colliders.get(h))
+                .filter(|(_, b)| b.intersects(&beam))
+                .filter_map(|&(h, _)| colliders.get(h))
                 .filter_map(|c: &Collider| c.shape().cast_ray(c.position(), ray, 1.0, true))
                 .min_by(f64::total_cmp);
             let hit = toi.map(|t| sensor.response.max_range_m() * t);
