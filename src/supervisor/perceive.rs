@@ -2,9 +2,9 @@
 //! detection and an obstacle point (robot frame) per sensor.
 
 use crate::controllers::Perception;
-use crate::hal::{SensorPlacement, SensorResponse};
+use crate::hal::{IrResponse, SensorPlacement, SensorResponse};
 use nalgebra::Vector2;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// What the supervisor knows of one sensor, laid out for the loop: its
 /// response, a reading → distance table for infrared sensors (the same
@@ -35,27 +35,15 @@ pub(super) struct Implausible {
     pub reading: u32,
 }
 
-/// The decoders for `sensors`, sharing one table between sensors with the
-/// same infrared response.
+/// The decoders for `sensors`. Sensors with the same infrared response
+/// share one table, across supervisors too (see [`shared_table`]).
 pub(super) fn decoders(sensors: &[SensorPlacement]) -> Vec<SensorDecoder> {
-    let mut made: Vec<(SensorResponse, Arc<[f64]>)> = Vec::new();
     sensors
         .iter()
         .map(|s| {
             let (table, lowest) = match s.response {
                 SensorResponse::Infrared(ir) if ir.max_reading <= 1 << 16 => {
-                    let table = match made.iter().find(|(r, _)| *r == s.response) {
-                        Some((_, t)) => t.clone(),
-                        None => {
-                            // Readings below the floor are never looked up;
-                            // their entries only keep the indexing plain.
-                            let t: Arc<[f64]> =
-                                (0..=ir.max_reading).map(|r| ir.distance(r)).collect();
-                            made.push((s.response, t.clone()));
-                            t
-                        }
-                    };
-                    (table, ir.min_reading)
+                    (shared_table(ir), ir.min_reading)
                 }
                 _ => (Arc::from(Vec::new()), 0),
             };
@@ -71,6 +59,31 @@ pub(super) fn decoders(sensors: &[SensorPlacement]) -> Vec<SensorDecoder> {
             }
         })
         .collect()
+}
+
+/// How many distinct infrared responses keep their tables between supervisors.
+const KEPT_TABLES: usize = 8;
+
+/// The reading → distance table of `ir`: worked out once per process for
+/// the last few responses asked for (a table is thousands of logarithms,
+/// which a batch of short runs would otherwise pay for every map).
+fn shared_table(ir: IrResponse) -> Arc<[f64]> {
+    static TABLES: Mutex<Vec<(IrResponse, Arc<[f64]>)>> = Mutex::new(Vec::new());
+    // A panic elsewhere while holding the lock leaves the list intact.
+    let mut tables = TABLES
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some((_, t)) = tables.iter().find(|(r, _)| *r == ir) {
+        return t.clone();
+    }
+    // Readings below the floor are never looked up; their entries only
+    // keep the indexing plain.
+    let table: Arc<[f64]> = (0..=ir.max_reading).map(|r| ir.distance(r)).collect();
+    if tables.len() == KEPT_TABLES {
+        tables.remove(0);
+    }
+    tables.push((ir, table.clone()));
+    table
 }
 
 /// Fills `perception` from `readings` (one per decoder), or names the
@@ -134,6 +147,18 @@ mod tests {
                 .all(|d| d.to_bits() == expected.to_bits()));
             assert_eq!(p.detections[0], robot.sensors[0].response.detects(expected));
         }
+    }
+
+    #[test]
+    fn supervisors_share_one_table_per_response() {
+        let robot = RobotDescription::khepera_iii();
+        let (a, b) = (decoders(&robot.sensors), decoders(&robot.sensors));
+        assert!(Arc::ptr_eq(&a[0].table, &b[8].table));
+        let mut other = IrResponse::KHEPERA_III;
+        other.decay_per_m = 25.0;
+        let c = shared_table(other);
+        assert!(!Arc::ptr_eq(&a[0].table, &c));
+        assert_eq!(c[100], other.distance(100));
     }
 
     #[test]
