@@ -415,12 +415,22 @@ impl World {
         };
         let mut best = below_m;
         let mut found = None;
+        let origin = own.position().translation;
         self.scene().near(
             own_aabb.loosened(reach),
             robot.collider,
             |_, other, other_aabb| {
-                // The gap between the boxes bounds the gap between the shapes from below.
-                if aabb_gap(&own_aabb, other_aabb) >= best {
+                // The gap between the boxes bounds the gap between the shapes
+                // from below; so does the distance from the robot's origin
+                // less the body's reach (with a micrometre to spare, far
+                // beyond the distance query's own error).
+                if aabb_gap(&own_aabb, other_aabb) >= best
+                    || other
+                        .shape()
+                        .distance_to_point(other.position(), origin, true)
+                        - robot.reach_m
+                        > best + 1e-6
+                {
                     return;
                 }
                 if let Ok(d) = parry2d_f64::query::distance(
