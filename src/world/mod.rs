@@ -22,7 +22,7 @@ pub use robot::SimRobot;
 
 use crate::geometry::{Pose, SinCos};
 use crate::hal::RobotDescription;
-use crate::map::{Map, Obstacle};
+use crate::map::{Map, Obstacle, MAX_COORDINATE_M};
 use parry2d_f64::bounding_volume::{Aabb, BoundingVolume};
 use rapier2d_f64::prelude::{
     ActiveCollisionTypes, BroadPhaseBvh, BroadPhasePairEvent, Collider, ColliderBuilder,
@@ -157,7 +157,8 @@ impl World {
     /// Call [`World::refresh`] before reading its sensors.
     ///
     /// # Errors
-    /// [`WorldError::Robot`] when the description is invalid.
+    /// [`WorldError::Robot`] when the description is invalid, or the pose
+    /// is not finite or lies beyond ±[`MAX_COORDINATE_M`].
     pub fn add_robot(
         &mut self,
         description: RobotDescription,
@@ -167,6 +168,9 @@ impl World {
         description
             .validate()
             .map_err(|message| WorldError::Robot { index, message })?;
+        if let Some(message) = pose_problem(pose) {
+            return Err(WorldError::Robot { index, message });
+        }
         let reach_m = description
             .body
             .iter()
@@ -254,20 +258,16 @@ impl World {
     /// sees it there. Its wheels, encoders and flags are left as they were.
     ///
     /// # Errors
-    /// [`WorldError::Robot`] when there is no such robot or the pose is not
-    /// finite.
+    /// [`WorldError::Robot`] when there is no such robot, or the pose is
+    /// not finite or lies beyond the maps' ±[`MAX_COORDINATE_M`] (heading
+    /// included).
     pub fn place_robot(&mut self, index: usize, pose: Pose) -> Result<(), WorldError> {
-        let problem = |message: &str| WorldError::Robot {
-            index,
-            message: message.into(),
-        };
-        if !(pose.x.is_finite() && pose.y.is_finite() && pose.theta.is_finite()) {
-            return Err(problem("the pose must be finite"));
-        }
+        let problem = |message: String| WorldError::Robot { index, message };
+        pose_problem(pose).map_or(Ok(()), |m| Err(problem(m)))?;
         let robot = self
             .robots
             .get_mut(index)
-            .ok_or_else(|| problem("no such robot"))?;
+            .ok_or_else(|| problem("no such robot".into()))?;
         robot.pose = pose;
         robot.rotation = robot.rotation.reuse_for(pose.theta);
         if let Some(body) = self.bodies.get_mut(robot.body) {
@@ -587,6 +587,20 @@ fn aabb_gap(a: &Aabb, b: &Aabb) -> f64 {
 /// Below this many robots, sensing runs on one thread.
 const PARALLEL_FROM: usize = 64;
 
+/// What is wrong with `pose` as a robot's place, if anything: it must be
+/// finite and, heading included, within the maps' ±[`MAX_COORDINATE_M`].
+fn pose_problem(pose: Pose) -> Option<String> {
+    let within = [pose.x, pose.y, pose.theta]
+        .iter()
+        .all(|v| v.abs() <= MAX_COORDINATE_M);
+    (!within).then(|| {
+        format!(
+            "the pose must be finite and within ±{MAX_COORDINATE_M:e}, not ({}, {}, {})",
+            pose.x, pose.y, pose.theta
+        )
+    })
+}
+
 /// Records `aabb` as the box of collider `handle`.
 fn set_box(boxes: &mut Vec<Aabb>, handle: ColliderHandle, aabb: Aabb) {
     let slot = handle.into_raw_parts().0 as usize;
@@ -713,6 +727,16 @@ mod tests {
         assert!(world.robots()[0].collided());
         assert!(world.place_robot(1, Pose::default()).is_err());
         assert!(world.place_robot(0, Pose::new(f64::NAN, 0.0, 0.0)).is_err());
+        assert!(world
+            .add_robot(
+                RobotDescription::khepera_iii(),
+                Pose::new(0.0, 0.0, f64::INFINITY)
+            )
+            .is_err());
+        let far = world
+            .place_robot(0, Pose::new(0.0, 1e300, 0.0))
+            .unwrap_err();
+        assert!(far.to_string().contains("within ±1e6"), "{far}");
     }
 
     #[test]
