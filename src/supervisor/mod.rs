@@ -266,11 +266,11 @@ impl Supervisor {
                 self.avoid_obstacles.execute(heading, now, v_max)
             }
             State::SlideLeft => {
-                let heading = self.wall(Side::Left).heading;
+                let heading = self.wall_heading(Side::Left);
                 self.follow_wall.execute(heading, now, v_max)
             }
             State::SlideRight => {
-                let heading = self.wall(Side::Right).heading;
+                let heading = self.wall_heading(Side::Right);
                 self.follow_wall.execute(heading, now, v_max)
             }
             State::AtGoal => Command::default(),
@@ -342,8 +342,8 @@ impl Supervisor {
         self.headings.avoid_obstacles
     }
 
-    /// This loop's wall estimate for following on `side`.
-    fn wall(&mut self, side: Side) -> WallEstimate {
+    /// The heading of this loop's wall estimate for following on `side`.
+    fn wall_heading(&mut self, side: Side) -> Vector2<f64> {
         let (fresh, sensors, estimate) = match side {
             Side::Left => (
                 &mut self.fresh.follow_left,
@@ -360,13 +360,13 @@ impl Supervisor {
             *estimate = self.follow_wall.estimate(side, sensors, &self.perception);
             *fresh = true;
         }
-        *estimate
+        estimate.heading
     }
 
     /// Whether sliding on `side` leads between the obstacle and the goal.
     fn slides_towards_goal(&mut self, side: Side) -> bool {
         let ao = self.avoid_heading();
-        let fw = self.wall(side).heading;
+        let fw = self.wall_heading(side);
         let gtg = self.go_to_goal_heading();
         slides_towards_goal(gtg, ao, fw)
     }
