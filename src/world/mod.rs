@@ -259,8 +259,7 @@ impl World {
     ///
     /// # Errors
     /// [`WorldError::Robot`] when there is no such robot, or the pose is
-    /// not finite or lies beyond the maps' ±[`MAX_COORDINATE_M`] (heading
-    /// included).
+    /// not finite or lies beyond the maps' ±[`MAX_COORDINATE_M`].
     pub fn place_robot(&mut self, index: usize, pose: Pose) -> Result<(), WorldError> {
         let problem = |message: String| WorldError::Robot { index, message };
         pose_problem(pose).map_or(Ok(()), |m| Err(problem(m)))?;
@@ -587,15 +586,15 @@ fn aabb_gap(a: &Aabb, b: &Aabb) -> f64 {
 /// Below this many robots, sensing runs on one thread.
 const PARALLEL_FROM: usize = 64;
 
-/// What is wrong with `pose` as a robot's place, if anything: it must be
-/// finite and, heading included, within the maps' ±[`MAX_COORDINATE_M`].
+/// What is wrong with `pose` as a robot's place, if anything: a finite
+/// heading, and a position within the maps' ±[`MAX_COORDINATE_M`].
 fn pose_problem(pose: Pose) -> Option<String> {
-    let within = [pose.x, pose.y, pose.theta]
-        .iter()
-        .all(|v| v.abs() <= MAX_COORDINATE_M);
-    (!within).then(|| {
+    let fine = pose.x.abs() <= MAX_COORDINATE_M
+        && pose.y.abs() <= MAX_COORDINATE_M
+        && pose.theta.is_finite();
+    (!fine).then(|| {
         format!(
-            "the pose must be finite and within ±{MAX_COORDINATE_M:e}, not ({}, {}, {})",
+            "the pose must be finite with its position within ±{MAX_COORDINATE_M:e} m, not ({}, {}, {})",
             pose.x, pose.y, pose.theta
         )
     })
