@@ -161,9 +161,9 @@ pub struct Supervisor {
     readings: Vec<u32>,
     perception: Perception,
     headings: Headings,
-    /// Which of `headings` are this loop's: each is
-    /// worked out only when the state machine or the active controller
-    /// looks at it (the values are the same either way).
+    /// Which of `headings` are this loop's: each is worked out only when
+    /// the state machine or the active controller looks at it (the values
+    /// are the same either way).
     fresh: Fresh,
     go_to_goal: GoToGoal,
     avoid_obstacles: AvoidObstacles,
@@ -246,11 +246,12 @@ impl Supervisor {
             return Ok(self.idle_report());
         }
         self.time_s += dt_s;
+        // Whatever this loop reads, the headings worked out so far are stale.
+        self.fresh = Fresh::default();
         if let Err(e) = self.sense(robot) {
             let _ = robot.set_wheel_drive_rates(0.0, 0.0);
             return Err(e);
         }
-        self.fresh = Fresh::default();
         self.update_state();
         if self.state == State::AtGoal {
             return Ok(self.idle_report());
