@@ -139,3 +139,57 @@ fn sobot_run_writes_a_robot_column_and_a_summary_per_robot() {
             .any(|l| l.split(',').nth(2) == Some(&robot.to_string())));
     }
 }
+
+/// 100 robots (above the count from which a step uses every core) on a
+/// grid among a few walls, each heading 2 m off in its own direction.
+fn crowd_map() -> Map {
+    let mut text = String::from("name = \"crowd\"\n");
+    for i in 0..100 {
+        let (x, y) = ((i % 10) as f64 * 0.5, (i / 10) as f64 * 0.5);
+        let a = i as f64 * 2.399_963; // the golden angle: directions spread out
+        text.push_str(&format!(
+            "[[robots]]\nstart = [{x}, {y}, {a}]\ngoal = [{}, {}]\n",
+            x + 2.0 * a.cos(),
+            y + 2.0 * a.sin()
+        ));
+    }
+    for (cx, cy, w, h) in [
+        (2.25, -0.6, 5.0, 0.1),
+        (-0.6, 2.25, 0.1, 5.0),
+        (2.25, 2.25, 0.1, 0.1),
+    ] {
+        text.push_str(&format!(
+            "[[obstacles]]\nshape = \"rectangle\"\ncenter = [{cx}, {cy}]\nsize = [{w}, {h}]\n"
+        ));
+    }
+    parse(&text).unwrap()
+}
+
+#[test]
+fn a_crowd_gives_the_same_run_on_one_thread_as_on_two() {
+    let map = crowd_map();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let options = RunOptions {
+                max_time_s: 15.0,
+                ..RunOptions::default()
+            };
+            Simulation::new(&map, &RobotDescription::khepera_iii(), options)
+                .unwrap()
+                .run(true)
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    // Robots met robots and walls: not every one of them had a clear run.
+    let outcomes: std::collections::HashSet<_> = one.robots.iter().map(|r| r.outcome).collect();
+    assert!(outcomes.len() > 1, "{outcomes:?}");
+    assert_eq!(one.robots, two.robots);
+    assert_eq!(one.samples.len(), two.samples.len());
+    for (a, b) in one.samples.iter().zip(&two.samples) {
+        assert_eq!(a, b, "step {} robot {}", a.step, a.robot);
+    }
+}
