@@ -7,11 +7,10 @@
 //! and musl share one implementation, documented to err by at most
 //! 0.54 ULP). So the two agree except when the exact value lies near the
 //! midpoint between two doubles, where `pow` may round the other way. The
-//! exact residual (`s·s - x` for a square root, `x·x - p` for a square,
-//! worked out with Dekker's exact products) tells
-//! how far the exact value lies from the rounded one: within 0.45 ULP,
-//! the neighbouring double is more than 0.54 ULP away, so `pow` must
-//! return the same value. Anything closer to a midpoint, and anything
+//! residual (`s·s - x` for a square root, `x·x - p` for a square, worked
+//! out with Dekker's exact products) tells how far the exact value lies
+//! from the rounded one: within 0.45 ULP, the neighbouring double is more
+//! than 0.54 ULP away, so `pow` must return the same value. Anything closer to a midpoint, and anything
 //! unusual (zero, subnormal, huge, infinite, NaN, a power of two whose
 //! lower neighbour is closer), goes to `powf`.
 //!
