@@ -316,11 +316,33 @@ impl Supervisor {
                 reading: e.reading,
             }
         })?;
+        if self.state != State::GoToGoal {
+            self.prefetch_heading();
+        }
         let ticks = robot
             .read_wheel_encoders()
             .map_err(SupervisorError::Hardware)?;
         self.odometry.update(ticks);
         Ok(())
+    }
+
+    /// The heading the active controller will most likely want, when it
+    /// needs only the perception: worked out before the odometry, the
+    /// processor can overlap the two independent chains of arithmetic.
+    #[inline(never)]
+    fn prefetch_heading(&mut self) {
+        match self.state {
+            State::AvoidObstacles => {
+                self.avoid_heading();
+            }
+            State::SlideLeft => {
+                self.wall_heading(Side::Left);
+            }
+            State::SlideRight => {
+                self.wall_heading(Side::Right);
+            }
+            State::GoToGoal | State::AtGoal => {}
+        }
     }
 
     /// This loop's go-to-goal heading.
