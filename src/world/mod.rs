@@ -12,7 +12,32 @@
 //! 3. every other robot's sensors are updated from ray casts.
 //!
 //! The supervisors run between steps, through the HAL that [`SimRobot`]
-//! implements.
+//! implements. A world can also be driven by hand, e.g. in a test of a
+//! controller: put a robot somewhere, read its sensors there, drive it.
+//!
+//! ```
+//! use sobot::geometry::Pose;
+//! use sobot::hal::{RobotDescription, WheelDrive};
+//! use sobot::map::Obstacle;
+//! use sobot::world::World;
+//!
+//! let wall = Obstacle::Rectangle { center: [1.0, 0.0], size: [0.1, 2.0], theta: 0.0 };
+//! let mut world = World::with_obstacles(&[wall])?;
+//! let robot = world.add_robot(RobotDescription::khepera_iii(), Pose::default())?;
+//! world.refresh();
+//! assert_eq!(world.robots()[robot].readings()[3], 18); // nothing in range
+//!
+//! // Its nose 2.6 cm from the wall: the front sensors see it.
+//! world.place_robot(robot, Pose::new(0.85, 0.0, 0.0))?;
+//! assert!(!world.sense());
+//! assert!(world.robots()[robot].readings()[3] > 18);
+//!
+//! // Full speed ahead: a collision within a few steps.
+//! world.robot_mut(robot).unwrap().set_wheel_drive_rates(10.0, 10.0)?;
+//! let steps = (1..=20).find(|_| world.step(0.05));
+//! assert!(steps.is_some() && world.robots()[robot].collided());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod obstacles;
 mod robot;
