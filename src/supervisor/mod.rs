@@ -305,11 +305,23 @@ impl Supervisor {
         }
     }
 
-    /// Sensor distances, detections, obstacle points, and odometry.
+    /// Reads the sensors and encoders; updates the odometry, then the
+    /// sensor distances, detections and obstacle points.
+    ///
+    /// The odometry goes first: its chain of dependent library calls
+    /// (a sine and cosine, then an arctangent) does not need the
+    /// perception, so the processor decodes the readings (and works out the
+    /// active controller's heading) while that chain is in flight. It also
+    /// means the odometry takes in the encoders' ticks even on a loop that
+    /// then fails on an impossible reading: the robot moved all the same.
     fn sense<R: Robot>(&mut self, robot: &mut R) -> Result<(), SupervisorError<R::Error>> {
         robot
             .read_proximity_sensors(&mut self.readings)
             .map_err(SupervisorError::Hardware)?;
+        let ticks = robot
+            .read_wheel_encoders()
+            .map_err(SupervisorError::Hardware)?;
+        self.odometry.update(ticks);
         perceive::perceive(&self.sensors, &self.readings, &mut self.perception).map_err(|e| {
             SupervisorError::ImplausibleReading {
                 sensor: e.sensor,
@@ -319,16 +331,14 @@ impl Supervisor {
         if self.state != State::GoToGoal {
             self.prefetch_heading();
         }
-        let ticks = robot
-            .read_wheel_encoders()
-            .map_err(SupervisorError::Hardware)?;
-        self.odometry.update(ticks);
         Ok(())
     }
 
     /// The heading the active controller will most likely want, when it
-    /// needs only the perception: worked out before the odometry, the
-    /// processor can overlap the two independent chains of arithmetic.
+    /// needs only the perception (the state usually stays): worked out
+    /// here, it overlaps with the odometry's library calls instead of
+    /// waiting for the state machine. Out of line, so the go-to-goal path
+    /// stays as it was.
     #[inline(never)]
     fn prefetch_heading(&mut self) {
         match self.state {
@@ -564,6 +574,58 @@ fn slides_towards_goal(gtg: Vector2<f64>, ao: Vector2<f64>, fw: Vector2<f64>) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A robot whose sensors read `reading` and whose wheels have both
+    /// turned a whole revolution since the start.
+    struct Stuck {
+        reading: u32,
+        drive: Option<[f64; 2]>,
+    }
+    impl crate::hal::ErrorType for Stuck {
+        type Error = core::convert::Infallible;
+    }
+    impl crate::hal::ProximitySensors for Stuck {
+        fn read_proximity_sensors(&mut self, r: &mut [u32]) -> Result<(), Self::Error> {
+            r.fill(self.reading);
+            Ok(())
+        }
+    }
+    impl crate::hal::WheelEncoders for Stuck {
+        fn read_wheel_encoders(&mut self) -> Result<[i64; 2], Self::Error> {
+            Ok([2765, 2765])
+        }
+    }
+    impl crate::hal::WheelDrive for Stuck {
+        fn set_wheel_drive_rates(&mut self, l: f64, r: f64) -> Result<(), Self::Error> {
+            self.drive = Some([l, r]);
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn an_impossible_reading_stops_the_wheels_but_the_odometry_still_counts_the_ticks() {
+        let spec = RobotDescription::khepera_iii();
+        let mut supervisor = Supervisor::new(&spec, Pose::default(), [1.0, 0.0]);
+        let mut robot = Stuck {
+            reading: 5,
+            drive: None,
+        };
+        let err = supervisor.control_loop(&mut robot, 0.05).unwrap_err();
+        assert_eq!(
+            err,
+            SupervisorError::ImplausibleReading {
+                sensor: 0,
+                reading: 5
+            }
+        );
+        assert_eq!(robot.drive, Some([0.0, 0.0]));
+        // One revolution of both wheels: a wheel's circumference straight on.
+        let moved = supervisor.estimated_pose().x;
+        assert!(
+            (moved - 2.0 * core::f64::consts::PI * 0.021).abs() < 1e-12,
+            "{moved}"
+        );
+    }
 
     #[test]
     fn khepera_sensor_roles_match_the_reference() {
