@@ -52,7 +52,7 @@ use parry2d_f64::bounding_volume::{Aabb, BoundingVolume};
 use rapier2d_f64::prelude::{
     ActiveCollisionTypes, BroadPhaseBvh, BroadPhasePairEvent, Collider, ColliderBuilder,
     ColliderHandle, ColliderSet, CollisionPipeline, IntegrationParameters, IslandManager,
-    NarrowPhase, QueryFilter, RigidBodyBuilder, RigidBodySet, Vector,
+    NarrowPhase, QueryFilter, QueryPipeline, RigidBodyBuilder, RigidBodySet, Vector,
 };
 use rayon::prelude::*;
 
@@ -245,7 +245,6 @@ impl World {
             readings,
             sensed_m: vec![None; n],
             mount_rotations,
-            aabb: Aabb::new_invalid(),
             rays: Vec::with_capacity(n),
             nearby: Vec::new(),
             collided: false,
@@ -297,12 +296,6 @@ impl World {
         if let Some(body) = self.bodies.get_mut(robot.body) {
             body.set_position(to_rapier_rotated(pose, robot.rotation), true);
         }
-        self.bodies
-            .propagate_modified_body_positions_to_colliders(&mut self.colliders);
-        if let Some(c) = self.colliders.get(robot.collider) {
-            robot.aabb = c.compute_aabb();
-            set_box(&mut self.boxes, robot.collider, robot.aabb);
-        }
         self.changed_robots.push(robot.collider);
         Ok(())
     }
@@ -341,11 +334,11 @@ impl World {
     fn update_broad_phase(&mut self) {
         self.bodies
             .propagate_modified_body_positions_to_colliders(&mut self.colliders);
-        // A robot that no longer moves keeps the box of its last step.
-        for robot in self.robots.iter_mut().filter(|r| r.moving()) {
-            if let Some(c) = self.colliders.get(robot.collider) {
-                robot.aabb = c.compute_aabb();
-                set_box(&mut self.boxes, robot.collider, robot.aabb);
+        // New boxes for the robots that were added, moved or placed; one
+        // that no longer moves keeps the box of its last step.
+        for &handle in &self.changed_robots {
+            if let Some(c) = self.colliders.get(handle) {
+                set_box(&mut self.boxes, handle, c.compute_aabb());
             }
         }
         let params = IntegrationParameters {
@@ -384,34 +377,28 @@ impl World {
         }
     }
 
-    /// The solids for queries, and the robots to update from them.
-    fn scene_and_robots(&mut self) -> (Scene<'_>, &mut [SimRobot]) {
-        let scene = Scene {
-            indexes: [&self.obstacle_index, &self.robot_index],
-            narrow_phase: &self.narrow_phase,
-            bodies: &self.bodies,
-            colliders: &self.colliders,
-            boxes: &self.boxes,
-        };
-        (scene, &mut self.robots)
-    }
-
     /// For every moving robot: one broad-phase query of the box around its
     /// body and beams finds the few solids nearby; rapier's narrow-phase
     /// intersection test on them says whether the robot has collided (it is
     /// marked, and not sensed); otherwise each of its rays is cast against
     /// them. Returns whether a robot collided.
     fn collide_and_sense(&mut self) -> bool {
-        let (scene, robots) = self.scene_and_robots();
+        // The robots are updated while the scene is borrowed; the scene
+        // holds nothing of theirs, so they are lent out meanwhile (moving a
+        // vector's buffer, not copying or allocating).
+        let mut robots = core::mem::take(&mut self.robots);
+        let scene = self.scene();
         let probe = |robot: &mut SimRobot| robot.moving() && robot.probe(&scene);
-        if robots.len() >= PARALLEL_FROM {
+        let collided = if robots.len() >= PARALLEL_FROM {
             robots
                 .par_iter_mut()
                 .map(probe)
                 .reduce(|| false, |a, b| a | b)
         } else {
             robots.iter_mut().map(probe).fold(false, |a, b| a | b)
-        }
+        };
+        self.robots = robots;
+        collided
     }
 
     /// The true distance between robot `index`'s body and the nearest
@@ -422,7 +409,7 @@ impl World {
     pub fn clearance_below(&self, index: usize, below_m: f64) -> Option<f64> {
         let robot = self.robots.get(index)?;
         let own = self.colliders.get(robot.collider)?;
-        let own_aabb = robot.aabb;
+        let own_aabb = self.scene().box_of(robot.collider);
         // The body is no further from anything than its centre is, and the
         // BVH finds the solid nearest a point without visiting the rest:
         // that bounds the search, however far `below_m` reaches.
@@ -449,11 +436,7 @@ impl World {
                 // less the body's reach (with a micrometre to spare, far
                 // beyond the distance query's own error).
                 if aabb_gap(&own_aabb, other_aabb) >= best
-                    || other
-                        .shape()
-                        .distance_to_point(other.position(), origin, true)
-                        - robot.reach_m
-                        > best + 1e-6
+                    || body_gap_at_least(other, origin, robot.reach_m) > best + REACH_MARGIN_M
                 {
                     return;
                 }
@@ -525,19 +508,33 @@ impl Scene<'_> {
         exclude: ColliderHandle,
         mut f: impl FnMut(ColliderHandle, &Collider, &Aabb),
     ) {
-        for index in self.indexes {
-            let query = index.as_query_pipeline(
+        for query in self.queries(exclude) {
+            for (h, c) in query.intersect_aabb_conservative(aabb) {
+                f(h, c, &self.box_of(h));
+            }
+        }
+    }
+
+    /// A query pipeline over each BVH (obstacles, robots) that ignores `exclude`.
+    fn queries(&self, exclude: ColliderHandle) -> [QueryPipeline<'_>; 2] {
+        self.indexes.map(|index| {
+            index.as_query_pipeline(
                 self.narrow_phase.query_dispatcher(),
                 self.bodies,
                 self.colliders,
                 QueryFilter::default().exclude_collider(exclude),
-            );
-            for (h, c) in query.intersect_aabb_conservative(aabb) {
-                match self.boxes.get(h.into_raw_parts().0 as usize) {
-                    Some(b) => f(h, c, b),
-                    None => f(h, c, &c.compute_aabb()),
-                }
-            }
+            )
+        })
+    }
+
+    /// Collider `handle`'s box in the world, as last recorded.
+    pub(crate) fn box_of(&self, handle: ColliderHandle) -> Aabb {
+        match self.boxes.get(handle.into_raw_parts().0 as usize) {
+            Some(b) => *b,
+            None => self
+                .colliders
+                .get(handle)
+                .map_or_else(Aabb::new_invalid, Collider::compute_aabb),
         }
     }
 
@@ -545,13 +542,7 @@ impl Scene<'_> {
     /// (infinite when there is none).
     pub(crate) fn nearest_to_point(&self, point: Vector, exclude: ColliderHandle) -> f64 {
         let mut best = f64::INFINITY;
-        for index in self.indexes {
-            let query = index.as_query_pipeline(
-                self.narrow_phase.query_dispatcher(),
-                self.bodies,
-                self.colliders,
-                QueryFilter::default().exclude_collider(exclude),
-            );
+        for query in self.queries(exclude) {
             if let Some((_, p)) = query.project_point(point, best, true) {
                 best = best.min((p.point - point).length());
             }
@@ -574,19 +565,12 @@ impl Scene<'_> {
             return false;
         };
         let dispatcher = self.narrow_phase.query_dispatcher();
+        let origin = me.position().translation;
         candidates
             .iter()
             .filter(|(_, aabb)| aabb.intersects(own_aabb))
             .filter_map(|&(h, _)| self.colliders.get(h))
-            // Further than the reach (and a micrometre, far beyond the
-            // intersection test's tolerance) from the origin: apart for sure.
-            .filter(|other| {
-                let origin = me.position().translation;
-                other
-                    .shape()
-                    .distance_to_point(other.position(), origin, true)
-                    <= reach_m + 1e-6
-            })
+            .filter(|other| body_gap_at_least(other, origin, reach_m) <= REACH_MARGIN_M)
             .any(|other| {
                 let relative = me.position().inv_mul(other.position());
                 dispatcher
@@ -624,6 +608,21 @@ fn pose_problem(pose: Pose) -> Option<String> {
         )
     })
 }
+
+/// A lower bound on the gap between `other` and a body that lies within
+/// `reach_m` of `origin`: the point query is far cheaper than the shape
+/// queries it lets the callers skip.
+fn body_gap_at_least(other: &Collider, origin: Vector, reach_m: f64) -> f64 {
+    other
+        .shape()
+        .distance_to_point(other.position(), origin, true)
+        - reach_m
+}
+
+/// How much further than [`body_gap_at_least`] a solid must be to be
+/// skipped: a micrometre, far beyond the error of rapier's intersection
+/// test and parry's distance query, so skipping never changes an answer.
+const REACH_MARGIN_M: f64 = 1e-6;
 
 /// Records `aabb` as the box of collider `handle`.
 fn set_box(boxes: &mut Vec<Aabb>, handle: ColliderHandle, aabb: Aabb) {

@@ -27,8 +27,6 @@ pub struct SimRobot {
     pub(crate) sensed_m: Vec<Option<f64>>,
     pub(crate) collided: bool,
     pub(crate) parked: bool,
-    /// The body's box at the current pose (updated with the broad phase).
-    pub(crate) aabb: Aabb,
     /// `(sin, cos)` of each sensor's heading on the robot.
     pub(crate) mount_rotations: Vec<(f64, f64)>,
     /// Scratch: this step's sensor rays (kept to avoid allocating per step).
@@ -112,11 +110,12 @@ impl SimRobot {
             self.rays.push(Ray::new(origin, end - origin));
         }
         // One query for the body and the beams.
-        let around = Aabb::new(lo.min(self.aabb.mins), hi.max(self.aabb.maxs));
+        let body = scene.box_of(self.collider);
+        let around = Aabb::new(lo.min(body.mins), hi.max(body.maxs));
         self.nearby.clear();
         let nearby = &mut self.nearby;
         scene.near(around, self.collider, |h, _, b| nearby.push((h, *b)));
-        if scene.overlaps_any(self.collider, &self.aabb, self.reach_m, &self.nearby) {
+        if scene.overlaps_any(self.collider, &body, self.reach_m, &self.nearby) {
             self.collided = true;
             return true;
         }
