@@ -62,16 +62,17 @@ impl FollowWall {
         let detected = working_set
             .iter()
             .any(|&i| perception.detections.get(i).copied().unwrap_or(false));
-        let (p1, p2) = match nearest_two(working_set, &perception.distances_m) {
-            Some((a, b)) if detected => {
+        let points = &perception.obstacle_points;
+        let nearest = nearest_two(working_set, &perception.distances_m)
+            .filter(|_| detected)
+            .and_then(|(a, b)| {
                 // Order by position in the working set: p2 is the more forward one.
                 let (rear, front) = if b.0 < a.0 { (b, a) } else { (a, b) };
-                (
-                    perception.obstacle_points[rear.1],
-                    perception.obstacle_points[front.1],
-                )
-            }
-            _ => {
+                Some((*points.get(rear.1)?, *points.get(front.1)?))
+            });
+        let (p1, p2) = match nearest {
+            Some(points) => points,
+            None => {
                 let dy = match side {
                     Side::Left => -0.0001,
                     Side::Right => 0.0001,
@@ -105,20 +106,30 @@ fn nearest_two(
     working_set: &[usize],
     distances: &[f64],
 ) -> Option<((usize, usize), (usize, usize))> {
-    let mut best: Option<(usize, usize)> = None;
-    let mut second: Option<(usize, usize)> = None;
-    let d = |e: (usize, usize)| distances.get(e.1).copied().unwrap_or(f64::INFINITY);
-    for (pos, &i) in working_set.iter().enumerate() {
-        let e = (pos, i);
+    let d = |pos: usize| {
+        working_set
+            .get(pos)
+            .and_then(|&i| distances.get(i))
+            .copied()
+            .unwrap_or(f64::INFINITY)
+    };
+    if working_set.len() < 2 {
+        return None;
+    }
+    // Positions of the best and second best so far, with their distances.
+    let (mut best, mut best_d) = (0, d(0));
+    let (mut second, mut second_d) = (usize::MAX, f64::INFINITY);
+    for pos in 1..working_set.len() {
+        let e = d(pos);
         // `<` keeps the earlier entry on ties, as a stable sort would.
-        if best.is_none_or(|b| d(e) < d(b)) {
-            second = best;
-            best = Some(e);
-        } else if second.is_none_or(|s| d(e) < d(s)) {
-            second = Some(e);
+        if e < best_d {
+            (second, second_d) = (best, best_d);
+            (best, best_d) = (pos, e);
+        } else if second == usize::MAX || e < second_d {
+            (second, second_d) = (pos, e);
         }
     }
-    Some((best?, second?))
+    Some(((best, working_set[best]), (second, working_set[second])))
 }
 
 #[cfg(test)]

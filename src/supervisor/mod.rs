@@ -15,7 +15,7 @@ pub use odometry::Odometry;
 pub use state::{next_state, Conditions, State};
 
 use crate::controllers::{
-    AvoidObstacles, Command, FollowWall, GoToGoal, Perception, Side, WallEstimate,
+    AvoidObstacles, Command, FollowWall, GoToGoal, HeadingTracker, Perception, Side, WallEstimate,
 };
 use crate::geometry::{cross, Pose};
 use crate::hal::{Robot, RobotDescription};
@@ -148,7 +148,7 @@ pub struct Headings {
 #[derive(Debug, Clone)]
 pub struct Supervisor {
     config: SupervisorConfig,
-    sensors: Vec<perceive::SensorDecoder>,
+    sensors: perceive::Decoders,
     v_max: f64,
     omega_max: f64,
     wheel_radius_m: f64,
@@ -168,6 +168,20 @@ pub struct Supervisor {
     go_to_goal: GoToGoal,
     avoid_obstacles: AvoidObstacles,
     follow_wall: FollowWall,
+    /// This loop's sliding command, when worked out ahead.
+    ahead: Option<Ahead>,
+}
+
+/// A sliding command worked out before the state machine ran, on the
+/// bet that the state stays: used if it does (the same command, and the
+/// same controller state after it, as working it out then), dropped if not.
+#[derive(Debug, Clone)]
+struct Ahead {
+    /// The state it was worked out for.
+    state: State,
+    command: Command,
+    /// The follow-wall tracker as it is after producing `command`.
+    tracker: HeadingTracker,
 }
 
 impl Supervisor {
@@ -225,6 +239,7 @@ impl Supervisor {
             go_to_goal: GoToGoal::default(),
             avoid_obstacles: AvoidObstacles::new(&robot.sensors),
             follow_wall: FollowWall::default(),
+            ahead: None,
         }
     }
 
@@ -248,6 +263,7 @@ impl Supervisor {
         self.time_s += dt_s;
         // Whatever this loop reads, the headings worked out so far are stale.
         self.fresh = Fresh::default();
+        self.ahead = None;
         if let Err(e) = self.sense(robot) {
             let _ = robot.set_wheel_drive_rates(0.0, 0.0);
             return Err(e);
@@ -266,14 +282,17 @@ impl Supervisor {
                 let heading = self.avoid_heading();
                 self.avoid_obstacles.execute(heading, now, v_max)
             }
-            State::SlideLeft => {
-                let heading = self.wall_heading(Side::Left);
-                self.follow_wall.execute(heading, now, v_max)
-            }
-            State::SlideRight => {
-                let heading = self.wall_heading(Side::Right);
-                self.follow_wall.execute(heading, now, v_max)
-            }
+            State::SlideLeft | State::SlideRight => match self.ahead.take() {
+                Some(ahead) if ahead.state == self.state => {
+                    self.follow_wall.tracker = ahead.tracker;
+                    ahead.command
+                }
+                _ => {
+                    let side = slide_side(self.state).unwrap_or(Side::Left);
+                    let heading = self.wall_heading(side);
+                    self.follow_wall.execute(heading, now, v_max)
+                }
+            },
             State::AtGoal => Command::default(),
         };
         if !(raw.v_m_s.is_finite() && raw.omega_rad_s.is_finite()) {
@@ -305,15 +324,24 @@ impl Supervisor {
         }
     }
 
-    /// Reads the sensors and encoders; updates the odometry, then the
-    /// sensor distances, detections and obstacle points.
+    /// Reads the sensors and encoders; updates the odometry and the
+    /// perception (distances, detections, obstacle points); and, when not
+    /// heading for the goal, works out ahead what the active controller
+    /// will most likely need (the state usually stays).
     ///
-    /// The odometry goes first: its chain of dependent library calls
-    /// (a sine and cosine, then an arctangent) does not need the
-    /// perception, so the processor decodes the readings (and works out the
-    /// active controller's heading) while that chain is in flight. It also
-    /// means the odometry takes in the encoders' ticks even on a loop that
-    /// then fails on an impossible reading: the robot moved all the same.
+    /// The order is the processor's: every value is the same in any
+    /// order, but each long chain of dependent arithmetic goes as early
+    /// as its inputs allow, with independent work behind it to fill the
+    /// wait. Heading for the goal, the odometry's library calls (a sine
+    /// and cosine, then an arctangent) go first and the decoding fills in
+    /// behind them. Otherwise the decoding and the active controller's
+    /// heading go first (sliding, the wall estimate's chain of square
+    /// roots and divisions), the odometry behind them; then, sliding, the
+    /// command (an arctangent, then a power), with the state machine
+    /// behind it.
+    ///
+    /// The odometry takes in the encoders' ticks even on a loop that
+    /// fails on an impossible reading: the robot moved all the same.
     fn sense<R: Robot>(&mut self, robot: &mut R) -> Result<(), SupervisorError<R::Error>> {
         robot
             .read_proximity_sensors(&mut self.readings)
@@ -321,23 +349,28 @@ impl Supervisor {
         let ticks = robot
             .read_wheel_encoders()
             .map_err(SupervisorError::Hardware)?;
-        self.odometry.update(ticks);
-        perceive::perceive(&self.sensors, &self.readings, &mut self.perception).map_err(|e| {
-            SupervisorError::ImplausibleReading {
-                sensor: e.sensor,
-                reading: e.reading,
+        let perceived = if self.state == State::GoToGoal {
+            self.odometry.update(ticks);
+            perceive::perceive(&self.sensors, &self.readings, &mut self.perception)
+        } else {
+            let perceived = perceive::perceive(&self.sensors, &self.readings, &mut self.perception);
+            if perceived.is_ok() {
+                self.prefetch_heading();
             }
-        })?;
-        if self.state != State::GoToGoal {
-            self.prefetch_heading();
-        }
-        Ok(())
+            self.odometry.update(ticks);
+            if perceived.is_ok() {
+                self.slide_command_ahead();
+            }
+            perceived
+        };
+        perceived.map_err(|e| SupervisorError::ImplausibleReading {
+            sensor: e.sensor,
+            reading: e.reading,
+        })
     }
 
     /// The heading the active controller will most likely want, when it
-    /// needs only the perception (the state usually stays): worked out
-    /// here, it overlaps with the odometry's library calls instead of
-    /// waiting for the state machine. Out of line, so the go-to-goal path
+    /// needs only the perception. Out of line, so the go-to-goal path
     /// stays as it was.
     #[inline(never)]
     fn prefetch_heading(&mut self) {
@@ -353,6 +386,23 @@ impl Supervisor {
             }
             State::GoToGoal | State::AtGoal => {}
         }
+    }
+
+    /// Sliding, this loop's command if the state stays, on a copy of the
+    /// follow-wall tracker (see [`Ahead`]). Out of line, as above.
+    #[inline(never)]
+    fn slide_command_ahead(&mut self) {
+        let Some(side) = slide_side(self.state) else {
+            return;
+        };
+        let heading = self.wall_heading(side);
+        let mut tracker = self.follow_wall.tracker.clone();
+        let command = tracker.execute(heading, self.time_s, self.v_max);
+        self.ahead = Some(Ahead {
+            state: self.state,
+            command,
+            tracker,
+        });
     }
 
     /// This loop's go-to-goal heading.
@@ -419,13 +469,15 @@ impl Supervisor {
         let c = &self.config;
         let distance = self.distance_to_goal_m();
         // The nearest forward distance decides both: "some distance is
-        // below the limit" is "the least is" (NaN distances, which compare
-        // false, are skipped by `f64::min`).
-        let nearest = c
-            .forward_sensors
-            .iter()
-            .filter_map(|&i| self.perception.distances_m.get(i))
-            .fold(f64::INFINITY, |m, &d| m.min(d));
+        // below the limit" is "the least is". A NaN distance compares
+        // false, so it is skipped, as it is by "some distance is below".
+        let distances = &self.perception.distances_m;
+        let mut nearest = f64::INFINITY;
+        for &i in &c.forward_sensors {
+            if let Some(&d) = distances.get(i) {
+                nearest = if d < nearest { d } else { nearest };
+            }
+        }
         Conditions {
             at_goal: distance < c.goal_radius_m,
             danger: nearest < c.danger_distance_m,
@@ -559,6 +611,15 @@ struct Fresh {
     avoid_obstacles: bool,
     follow_left: bool,
     follow_right: bool,
+}
+
+/// The side a sliding state follows its wall on.
+fn slide_side(state: State) -> Option<Side> {
+    match state {
+        State::SlideLeft => Some(Side::Left),
+        State::SlideRight => Some(Side::Right),
+        _ => None,
+    }
 }
 
 /// The reference's slide test: sliding along `fw` keeps between the

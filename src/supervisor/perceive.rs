@@ -6,12 +6,20 @@ use crate::hal::{IrResponse, SensorPlacement, SensorResponse};
 use nalgebra::Vector2;
 use std::sync::{Arc, Mutex};
 
-/// What the supervisor knows of one sensor, laid out for the loop: its
-/// response, a reading → distance table for infrared sensors (the same
-/// formula, so the same bits, without a logarithm per reading per loop),
-/// and its mount with the rotation worked out once.
+/// What the supervisor knows of its sensors, laid out for the loop.
 #[derive(Debug, Clone)]
-pub(super) struct SensorDecoder {
+pub(super) struct Decoders {
+    sensors: Vec<SensorDecoder>,
+    /// When every sensor is infrared with one response (a Khepera III's
+    /// nine are): that response's table, read without per-sensor checks.
+    shared: Option<SharedTable>,
+}
+
+/// One sensor: its response, its reading → distance table for infrared
+/// sensors (the same formula, so the same bits, without a logarithm per
+/// reading per loop), and its mount with the rotation worked out once.
+#[derive(Debug, Clone)]
+struct SensorDecoder {
     response: SensorResponse,
     /// Distances for readings `lowest..table.len()`; empty where each
     /// distance is computed when read.
@@ -19,13 +27,38 @@ pub(super) struct SensorDecoder {
     lowest: u32,
     /// Distances below this are detections (`max range - 1 mm`).
     detects_below_m: f64,
+    mount: Mount,
+}
+
+/// Where a sensor's distance puts the obstacle: `Pose::transform_point`
+/// of `(d, 0)` by the mount, that is `(cos·d - sin·0 + x, sin·d + cos·0 + y)`,
+/// with everything but `d` worked out once (`a - b` is `a + (-b)` bit for
+/// bit, so the first zero term is stored negated).
+#[derive(Debug, Clone, Copy)]
+struct Mount {
+    /// `(cos, sin)` of the mount's heading.
+    rotation: [f64; 2],
+    /// `(-(sin · 0), cos · 0)`.
+    zero_terms: [f64; 2],
     /// `(x, y)` of the mount, robot frame.
     at: [f64; 2],
-    /// `(sin, cos)` of the mount's heading.
-    rotation: [f64; 2],
-    /// `(sin · 0, cos · 0)`: the obstacle point is the mount's transform
-    /// of `(d, 0)`, and these products keep its arithmetic exactly.
-    zero_terms: [f64; 2],
+}
+
+impl Mount {
+    #[inline(always)]
+    fn point(&self, d: f64) -> Vector2<f64> {
+        let [cos, sin] = self.rotation;
+        let [zx, zy] = self.zero_terms;
+        Vector2::new(cos * d + zx + self.at[0], sin * d + zy + self.at[1])
+    }
+}
+
+/// The table every sensor shares, with the readings it covers.
+#[derive(Debug, Clone)]
+struct SharedTable {
+    table: Arc<[f64]>,
+    lowest: u32,
+    detects_below_m: f64,
 }
 
 /// A reading the sensor cannot produce.
@@ -37,8 +70,8 @@ pub(super) struct Implausible {
 
 /// The decoders for `sensors`. Sensors with the same infrared response
 /// share one table, across supervisors too (see [`shared_table`]).
-pub(super) fn decoders(sensors: &[SensorPlacement]) -> Vec<SensorDecoder> {
-    sensors
+pub(super) fn decoders(sensors: &[SensorPlacement]) -> Decoders {
+    let sensors: Vec<SensorDecoder> = sensors
         .iter()
         .map(|s| {
             let (table, lowest) = match s.response {
@@ -53,12 +86,30 @@ pub(super) fn decoders(sensors: &[SensorPlacement]) -> Vec<SensorDecoder> {
                 table,
                 lowest,
                 detects_below_m: s.response.max_range_m() - 0.001,
-                at: [s.x_m, s.y_m],
-                rotation: [sin, cos],
-                zero_terms: [sin * 0.0, cos * 0.0],
+                mount: Mount {
+                    rotation: [cos, sin],
+                    zero_terms: [-(sin * 0.0), cos * 0.0],
+                    at: [s.x_m, s.y_m],
+                },
             }
         })
-        .collect()
+        .collect();
+    // A table covers exactly its response's plausible readings, so with
+    // one table for all, a reading outside it is an implausible one.
+    let shared = sensors.first().and_then(|first| {
+        let one = sensors.iter().all(|s| {
+            matches!(s.response, SensorResponse::Infrared(_))
+                && s.response == first.response
+                && Arc::ptr_eq(&s.table, &first.table)
+                && !s.table.is_empty()
+        });
+        one.then(|| SharedTable {
+            table: first.table.clone(),
+            lowest: first.lowest,
+            detects_below_m: first.detects_below_m,
+        })
+    });
+    Decoders { sensors, shared }
 }
 
 /// How many distinct infrared responses keep their tables between supervisors.
@@ -89,7 +140,7 @@ fn shared_table(ir: IrResponse) -> Arc<[f64]> {
 /// Fills `perception` from `readings` (one per decoder), or names the
 /// first reading its sensor cannot produce.
 pub(super) fn perceive(
-    decoders: &[SensorDecoder],
+    decoders: &Decoders,
     readings: &[u32],
     perception: &mut Perception,
 ) -> Result<(), Implausible> {
@@ -98,27 +149,40 @@ pub(super) fn perceive(
         detections,
         obstacle_points,
     } = perception;
-    let rows = decoders
-        .iter()
-        .zip(readings)
-        .zip(distances_m.iter_mut())
-        .zip(detections.iter_mut())
-        .zip(obstacle_points.iter_mut());
-    for (sensor, ((((decoder, &reading), d_out), detected), point)) in rows.enumerate() {
+    let n = decoders
+        .sensors
+        .len()
+        .min(readings.len())
+        .min(distances_m.len())
+        .min(detections.len())
+        .min(obstacle_points.len());
+    let (sensors, readings) = (&decoders.sensors[..n], &readings[..n]);
+    let (distances_m, detections) = (&mut distances_m[..n], &mut detections[..n]);
+    let obstacle_points = &mut obstacle_points[..n];
+    if let Some(shared) = &decoders.shared {
+        let table = &*shared.table;
+        for i in 0..n {
+            let reading = readings[i];
+            let d = match table.get(reading as usize) {
+                Some(&d) if reading >= shared.lowest => d,
+                _ => return Err(Implausible { sensor: i, reading }),
+            };
+            distances_m[i] = d;
+            detections[i] = d < shared.detects_below_m;
+            obstacle_points[i] = sensors[i].mount.point(d);
+        }
+        return Ok(());
+    }
+    for i in 0..n {
+        let (decoder, reading) = (&sensors[i], readings[i]);
         let d = match decoder.table.get(reading as usize) {
             Some(&d) if reading >= decoder.lowest => d,
             _ if decoder.response.plausible(reading) => decoder.response.distance(reading),
-            _ => return Err(Implausible { sensor, reading }),
+            _ => return Err(Implausible { sensor: i, reading }),
         };
-        *d_out = d;
-        *detected = d < decoder.detects_below_m;
-        // `Pose::transform_point` of (d, 0), the rotation precomputed.
-        let [sin, cos] = decoder.rotation;
-        let [sin_0, cos_0] = decoder.zero_terms;
-        *point = Vector2::new(
-            cos * d - sin_0 + decoder.at[0],
-            sin * d + cos_0 + decoder.at[1],
-        );
+        distances_m[i] = d;
+        detections[i] = d < decoder.detects_below_m;
+        obstacle_points[i] = decoder.mount.point(d);
     }
     Ok(())
 }
@@ -153,11 +217,12 @@ mod tests {
     fn supervisors_share_one_table_per_response() {
         let robot = RobotDescription::khepera_iii();
         let (a, b) = (decoders(&robot.sensors), decoders(&robot.sensors));
-        assert!(Arc::ptr_eq(&a[0].table, &b[8].table));
+        assert!(Arc::ptr_eq(&a.sensors[0].table, &b.sensors[8].table));
+        assert!(a.shared.is_some());
         let mut other = IrResponse::KHEPERA_III;
         other.decay_per_m = 25.0;
         let c = shared_table(other);
-        assert!(!Arc::ptr_eq(&a[0].table, &c));
+        assert!(!Arc::ptr_eq(&a.sensors[0].table, &c));
         assert_eq!(c[100], other.distance(100));
     }
 
