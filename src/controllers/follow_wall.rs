@@ -187,6 +187,17 @@ mod tests {
     }
 
     #[test]
+    fn a_working_set_naming_a_missing_sensor_gives_the_made_up_wall() {
+        let fw = FollowWall::default();
+        let p = perception(&[0.1, 0.1, 0.1, 0.1]);
+        let w = fw.estimate(Side::Left, &[0, 99, 98], &p);
+        assert_eq!(
+            w.points,
+            [Vector2::new(-0.2, 0.0), Vector2::new(-0.2, -0.0001)]
+        );
+    }
+
+    #[test]
     fn nothing_detected_turns_towards_the_side() {
         let fw = FollowWall::default();
         let p = perception(&[0.1998, 0.1998, 0.1998, 0.1998]);
