@@ -422,9 +422,18 @@ fn batch(args: &BatchArgs) -> Result<()> {
     );
     if let Some(dir) = &args.plots_summary {
         let robot = RobotDescription::khepera_iii();
-        let goals: Vec<(String, [f64; 2])> = jobs
+        // Each robot's goal as seen from its start.
+        let goals: Vec<(String, Vec<[f64; 2]>)> = jobs
             .iter()
-            .filter_map(|j| j.map(&robot).ok().map(|m| (j.name.clone(), m.goal)))
+            .filter_map(|j| {
+                let map = j.map(&robot).ok()?;
+                let offsets = map
+                    .placements()
+                    .iter()
+                    .map(|p| [p.goal[0] - p.start[0], p.goal[1] - p.start[1]])
+                    .collect();
+                Some((j.name.clone(), offsets))
+            })
             .collect();
         let plots = sobot::plot::render_batch_plots(&report.rows, &goals)
             .context("drawing the batch charts")?;

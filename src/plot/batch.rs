@@ -39,18 +39,19 @@ const BOTTOM: f32 = 64.0;
 /// write: `outcomes.png` (a bar chart of how many runs ended how, with the
 /// counts and shares), `time_to_goal.png` (a histogram of the simulated
 /// time of the runs that reached their goal, with the median) and
-/// `goals.png` (every map's goal, from `goals` by map name, as a dot
-/// coloured by its run's outcome, over a metre grid, with the start at
-/// the origin marked). Rows without a goal in `goals` are left out of
-/// `goals.png` (its title says how many). The same input gives the same
-/// bytes.
+/// `goals.png` (where each robot's goal lay from its start, from `goals`
+/// by map name: a dot per robot, coloured by its map's outcome, over a
+/// metre grid with the start at the origin). On the reference's random
+/// maps the robot starts at the origin, so these are the goals as placed.
+/// Rows without goals in `goals` are left out of `goals.png` (its title
+/// says how many). The same input gives the same bytes.
 ///
 /// # Errors
 /// [`PlotError::Image`] or [`PlotError::Encode`] when an image cannot be
 /// made; [`PlotError::Extent`] when the goals are too far apart to draw.
 pub fn render_batch_plots(
     rows: &[ResultRow],
-    goals: &[(String, [f64; 2])],
+    goals: &[(String, Vec<[f64; 2]>)],
 ) -> Result<Vec<(String, Vec<u8>)>, PlotError> {
     Ok(vec![
         (
@@ -329,17 +330,25 @@ fn time_chart(rows: &[ResultRow]) -> Result<Canvas, PlotError> {
 }
 
 /// The scatter of goal positions by outcome.
-fn goals_chart(rows: &[ResultRow], goals: &[(String, [f64; 2])]) -> Result<Canvas, PlotError> {
-    let lookup: std::collections::HashMap<&str, [f64; 2]> =
-        goals.iter().map(|(n, g)| (n.as_str(), *g)).collect();
-    let points: Vec<([f64; 2], Outcome)> = rows
+fn goals_chart(rows: &[ResultRow], goals: &[(String, Vec<[f64; 2]>)]) -> Result<Canvas, PlotError> {
+    let lookup: std::collections::HashMap<&str, &[[f64; 2]]> = goals
         .iter()
-        .filter_map(|r| {
-            let g = lookup.get(r.map.as_str())?;
-            (g[0].is_finite() && g[1].is_finite()).then_some((*g, r.outcome))
-        })
+        .map(|(n, g)| (n.as_str(), g.as_slice()))
         .collect();
-    let missing = rows.len() - points.len();
+    let mut points: Vec<([f64; 2], Outcome)> = Vec::new();
+    let mut missing = 0;
+    for r in rows {
+        let before = points.len();
+        let of_map = lookup.get(r.map.as_str()).copied().unwrap_or_default();
+        points.extend(
+            of_map
+                .iter()
+                .filter(|g| g[0].is_finite() && g[1].is_finite())
+                .map(|g| (*g, r.outcome)),
+        );
+        missing += usize::from(points.len() == before);
+    }
+    let maps = rows.len() - missing;
     let robot = RobotDescription::khepera_iii();
     let body = Body::of(&robot);
     let mut core = Bounds::EMPTY;
@@ -426,7 +435,14 @@ fn goals_chart(rows: &[ResultRow], goals: &[(String, [f64; 2])]) -> Result<Canva
     ] {
         c.hairline(x0, y0, x1, y1, FRAME, false);
     }
-    let mut heading = format!("goals of {} maps by outcome (m)", points.len());
+    let mut heading = if points.len() == maps {
+        format!("goals of {maps} maps by outcome (m, from the start)")
+    } else {
+        format!(
+            "goals of {} robots on {maps} maps by outcome (m, from each start)",
+            points.len()
+        )
+    };
     if missing > 0 {
         heading.push_str(&format!(", {missing} without a goal"));
     }
@@ -490,6 +506,23 @@ mod tests {
     }
 
     #[test]
+    fn every_robot_of_a_map_gets_a_dot() {
+        let rows = vec![row("m", Outcome::Collision, 3.0)];
+        let dots = |goals: Vec<[f64; 2]>| {
+            let chart = goals_chart(&rows, &[("m".to_string(), goals)]).unwrap();
+            let png = image::load_from_memory(&encode_png(&chart).unwrap())
+                .unwrap()
+                .to_rgb8();
+            let red = outcome_color(Outcome::Collision);
+            png.pixels().filter(|p| p.0 == red).count()
+        };
+        let one = dots(vec![[2.0, 1.0]]);
+        let two = dots(vec![[2.0, 1.0], [-1.0, -2.0]]);
+        // The legend's marker is there either way; the second robot adds a dot.
+        assert!(one > 0 && two > one + one / 4, "{one} {two}");
+    }
+
+    #[test]
     fn batch_plots_render_and_are_deterministic() {
         let rows = vec![
             row("a", Outcome::Goal, 12.0),
@@ -499,12 +532,12 @@ mod tests {
             row("e", Outcome::Fault, 1.0),
             row("f", Outcome::Goal, 30.0),
         ];
-        let goals: Vec<(String, [f64; 2])> = vec![
-            ("a".into(), [1.0, 0.5]),
-            ("b".into(), [-1.0, 2.0]),
-            ("c".into(), [2.0, -1.5]),
-            ("d".into(), [0.5, 3.0]),
-            ("e".into(), [-2.0, -2.0]),
+        let goals: Vec<(String, Vec<[f64; 2]>)> = vec![
+            ("a".into(), vec![[1.0, 0.5]]),
+            ("b".into(), vec![[-1.0, 2.0]]),
+            ("c".into(), vec![[2.0, -1.5]]),
+            ("d".into(), vec![[0.5, 3.0]]),
+            ("e".into(), vec![[-2.0, -2.0]]),
         ];
         let plots = render_batch_plots(&rows, &goals).unwrap();
         let names: Vec<&str> = plots.iter().map(|(n, _)| n.as_str()).collect();
