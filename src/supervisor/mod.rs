@@ -7,10 +7,14 @@
 //! It is generic over the HAL traits and knows nothing of the simulator:
 //! the same code drives a simulated Khepera III and a real one.
 
+mod config;
+mod error;
 mod odometry;
 mod perceive;
 mod state;
 
+pub use config::SupervisorConfig;
+pub use error::SupervisorError;
 pub use odometry::Odometry;
 pub use state::{next_state, Conditions, State};
 
@@ -19,104 +23,7 @@ use crate::controllers::{
 };
 use crate::geometry::{cross, Pose};
 use crate::hal::{Robot, RobotDescription};
-use core::fmt;
 use nalgebra::Vector2;
-
-/// Thresholds and sensor roles of the supervisor's state machine.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SupervisorConfig {
-    /// The goal counts as reached within this distance (m).
-    pub goal_radius_m: f64,
-    /// A forward obstacle closer than this is a danger (m).
-    pub danger_distance_m: f64,
-    /// A forward obstacle closer than this starts wall following (m).
-    pub obstacle_distance_m: f64,
-    /// How much closer to the goal counts as progress (m).
-    pub progress_epsilon_m: f64,
-    /// Sensors whose distances the danger and obstacle conditions check.
-    pub forward_sensors: Vec<usize>,
-    /// Sensors that see the wall when sliding left (the right-hand side), rear to front.
-    pub slide_left_sensors: Vec<usize>,
-    /// Sensors that see the wall when sliding right (the left-hand side), rear to front.
-    pub slide_right_sensors: Vec<usize>,
-}
-
-impl SupervisorConfig {
-    /// The reference's thresholds, with sensor roles taken from the
-    /// sensors' headings: forward = looking less than 90° off the nose;
-    /// each side's sensors = looking to that side, ordered rear to front.
-    /// For the Khepera III this gives the reference's sets (1..=6; 7,6,5,4; 0,1,2,3).
-    pub fn for_robot(robot: &RobotDescription) -> Self {
-        use core::f64::consts::{FRAC_PI_2, PI};
-        let headings: Vec<(usize, f64)> = robot
-            .sensors
-            .iter()
-            .enumerate()
-            .map(|(i, s)| (i, crate::geometry::normalize_angle(s.heading_rad)))
-            .collect();
-        let pick = |keep: &dyn Fn(f64) -> bool| -> Vec<(usize, f64)> {
-            headings.iter().copied().filter(|&(_, h)| keep(h)).collect()
-        };
-        let forward = pick(&|h| h.abs() < FRAC_PI_2)
-            .into_iter()
-            .map(|(i, _)| i)
-            .collect();
-        let side_limit = PI - 1e-9;
-        let mut right = pick(&|h| h < 0.0 && h > -side_limit);
-        right.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let mut left = pick(&|h| h > 0.0 && h < side_limit);
-        left.sort_by(|a, b| b.1.total_cmp(&a.1));
-        SupervisorConfig {
-            goal_radius_m: 0.05,
-            danger_distance_m: 0.04,
-            obstacle_distance_m: 0.15,
-            progress_epsilon_m: 0.05,
-            forward_sensors: forward,
-            slide_left_sensors: right.into_iter().map(|(i, _)| i).collect(),
-            slide_right_sensors: left.into_iter().map(|(i, _)| i).collect(),
-        }
-    }
-}
-
-/// Why a control loop could not command the wheels.
-#[derive(Debug, Clone, PartialEq)]
-pub enum SupervisorError<E> {
-    /// Reading a sensor or encoder, or setting the drive, failed. The
-    /// supervisor has tried to stop the wheels (a failed drive command is
-    /// followed by a stop request).
-    Hardware(E),
-    /// A controller produced a non-finite command (e.g. from a non-finite
-    /// sensor distance). The wheels were told to stop instead.
-    NonFiniteCommand(Command),
-    /// A sensor reported a reading its response curve cannot produce (an
-    /// infrared reading below the "nothing in range" floor, say): a broken
-    /// sensor or bus. The wheels were told to stop.
-    ImplausibleReading {
-        /// Which sensor (index in the robot description).
-        sensor: usize,
-        /// What it read.
-        reading: u32,
-    },
-}
-
-impl<E: fmt::Debug> fmt::Display for SupervisorError<E> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SupervisorError::Hardware(e) => write!(f, "robot hardware error: {e:?}"),
-            SupervisorError::NonFiniteCommand(c) => write!(
-                f,
-                "controller produced a non-finite command (v = {}, omega = {}); wheels stopped",
-                c.v_m_s, c.omega_rad_s
-            ),
-            SupervisorError::ImplausibleReading { sensor, reading } => write!(
-                f,
-                "sensor {sensor} read {reading}, which it cannot produce; wheels stopped"
-            ),
-        }
-    }
-}
-
-impl<E: fmt::Debug> std::error::Error for SupervisorError<E> {}
 
 /// What one control loop did.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -686,13 +593,5 @@ mod tests {
             (moved - 2.0 * core::f64::consts::PI * 0.021).abs() < 1e-12,
             "{moved}"
         );
-    }
-
-    #[test]
-    fn khepera_sensor_roles_match_the_reference() {
-        let c = SupervisorConfig::for_robot(&RobotDescription::khepera_iii());
-        assert_eq!(c.forward_sensors, vec![1, 2, 3, 4, 5, 6]);
-        assert_eq!(c.slide_left_sensors, vec![7, 6, 5, 4]);
-        assert_eq!(c.slide_right_sensors, vec![0, 1, 2, 3]);
     }
 }
