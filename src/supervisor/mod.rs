@@ -194,8 +194,12 @@ impl Supervisor {
                     self.follow_wall.tracker = ahead.tracker;
                     ahead.command
                 }
+                // Dropped: worked out for another state (or not at all).
                 _ => {
-                    let side = slide_side(self.state).unwrap_or(Side::Left);
+                    let side = match self.state {
+                        State::SlideLeft => Side::Left,
+                        _ => Side::Right,
+                    };
                     let heading = self.wall_heading(side);
                     self.follow_wall.execute(heading, now, v_max)
                 }
