@@ -551,6 +551,7 @@ mod tests {
     /// turned a whole revolution since the start.
     struct Stuck {
         reading: u32,
+        ticks: [i64; 2],
         drive: Option<[f64; 2]>,
     }
     impl crate::hal::ErrorType for Stuck {
@@ -564,7 +565,7 @@ mod tests {
     }
     impl crate::hal::WheelEncoders for Stuck {
         fn read_wheel_encoders(&mut self) -> Result<[i64; 2], Self::Error> {
-            Ok([2765, 2765])
+            Ok(self.ticks)
         }
     }
     impl crate::hal::WheelDrive for Stuck {
@@ -580,6 +581,7 @@ mod tests {
         let mut supervisor = Supervisor::new(&spec, Pose::default(), [1.0, 0.0]);
         let mut robot = Stuck {
             reading: 5,
+            ticks: [2765, 2765],
             drive: None,
         };
         let err = supervisor.control_loop(&mut robot, 0.05).unwrap_err();
@@ -592,6 +594,31 @@ mod tests {
         );
         assert_eq!(robot.drive, Some([0.0, 0.0]));
         // One revolution of both wheels: a wheel's circumference straight on.
+        let moved = supervisor.estimated_pose().x;
+        assert!(
+            (moved - 2.0 * core::f64::consts::PI * 0.021).abs() < 1e-12,
+            "{moved}"
+        );
+    }
+
+    #[test]
+    fn away_from_go_to_goal_too_an_impossible_reading_leaves_the_ticks_counted() {
+        // There the sensors are decoded before the odometry runs.
+        let spec = RobotDescription::khepera_iii();
+        let mut supervisor = Supervisor::new(&spec, Pose::default(), [1.0, 0.0]);
+        let mut robot = Stuck {
+            reading: 3960,
+            ticks: [0, 0],
+            drive: None,
+        };
+        let report = supervisor.control_loop(&mut robot, 0.05).unwrap();
+        assert_eq!(report.state, State::AvoidObstacles);
+        (robot.reading, robot.ticks) = (5, [2765, 2765]);
+        assert!(matches!(
+            supervisor.control_loop(&mut robot, 0.05),
+            Err(SupervisorError::ImplausibleReading { reading: 5, .. })
+        ));
+        assert_eq!(robot.drive, Some([0.0, 0.0]));
         let moved = supervisor.estimated_pose().x;
         assert!(
             (moved - 2.0 * core::f64::consts::PI * 0.021).abs() < 1e-12,
