@@ -575,6 +575,15 @@ mod tests {
         }
     }
 
+    /// One revolution of both wheels: a wheel's circumference straight on.
+    fn assert_moved_one_revolution(supervisor: &Supervisor) {
+        let moved = supervisor.estimated_pose().x;
+        assert!(
+            (moved - 2.0 * core::f64::consts::PI * 0.021).abs() < 1e-12,
+            "{moved}"
+        );
+    }
+
     #[test]
     fn an_impossible_reading_stops_the_wheels_but_the_odometry_still_counts_the_ticks() {
         let spec = RobotDescription::khepera_iii();
@@ -593,12 +602,7 @@ mod tests {
             }
         );
         assert_eq!(robot.drive, Some([0.0, 0.0]));
-        // One revolution of both wheels: a wheel's circumference straight on.
-        let moved = supervisor.estimated_pose().x;
-        assert!(
-            (moved - 2.0 * core::f64::consts::PI * 0.021).abs() < 1e-12,
-            "{moved}"
-        );
+        assert_moved_one_revolution(&supervisor);
     }
 
     #[test]
@@ -619,10 +623,6 @@ mod tests {
             Err(SupervisorError::ImplausibleReading { reading: 5, .. })
         ));
         assert_eq!(robot.drive, Some([0.0, 0.0]));
-        let moved = supervisor.estimated_pose().x;
-        assert!(
-            (moved - 2.0 * core::f64::consts::PI * 0.021).abs() < 1e-12,
-            "{moved}"
-        );
+        assert_moved_one_revolution(&supervisor);
     }
 }
