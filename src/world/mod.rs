@@ -292,11 +292,7 @@ impl World {
             .get_mut(index)
             .ok_or_else(|| problem("no such robot".into()))?;
         robot.pose = pose;
-        robot.rotation = robot.rotation.reuse_for(pose.theta);
-        if let Some(body) = self.bodies.get_mut(robot.body) {
-            body.set_position(to_rapier_rotated(pose, robot.rotation), true);
-        }
-        self.changed_robots.push(robot.collider);
+        body_to_pose(robot, &mut self.bodies, &mut self.changed_robots);
         Ok(())
     }
 
@@ -313,11 +309,7 @@ impl World {
     pub fn step(&mut self, dt_s: f64) -> bool {
         for robot in self.robots.iter_mut().filter(|r| r.moving()) {
             robot.drive(dt_s);
-            if let Some(body) = self.bodies.get_mut(robot.body) {
-                robot.rotation = robot.rotation.reuse_for(robot.pose.theta);
-                body.set_position(to_rapier_rotated(robot.pose, robot.rotation), true);
-            }
-            self.changed_robots.push(robot.collider);
+            body_to_pose(robot, &mut self.bodies, &mut self.changed_robots);
         }
         let collided = self.sense();
         self.time_s += dt_s;
@@ -635,6 +627,20 @@ fn set_box(boxes: &mut Vec<Aabb>, handle: ColliderHandle, aabb: Aabb) {
 
 fn to_rapier(p: Pose) -> rapier2d_f64::prelude::Pose {
     rapier2d_f64::prelude::Pose::new(Vector::new(p.x, p.y), p.theta)
+}
+
+/// Puts `robot`'s rapier body at the robot's pose, and lists its collider
+/// for the next broad-phase update.
+fn body_to_pose(
+    robot: &mut SimRobot,
+    bodies: &mut RigidBodySet,
+    changed: &mut Vec<ColliderHandle>,
+) {
+    robot.rotation = robot.rotation.reuse_for(robot.pose.theta);
+    if let Some(body) = bodies.get_mut(robot.body) {
+        body.set_position(to_rapier_rotated(robot.pose, robot.rotation), true);
+    }
+    changed.push(robot.collider);
 }
 
 /// [`to_rapier`] given the sine and cosine of the heading (rapier's
