@@ -189,21 +189,8 @@ impl Supervisor {
                 let heading = self.avoid_heading();
                 self.avoid_obstacles.execute(heading, now, v_max)
             }
-            State::SlideLeft | State::SlideRight => match self.ahead.take() {
-                Some(ahead) if ahead.state == self.state => {
-                    self.follow_wall.tracker = ahead.tracker;
-                    ahead.command
-                }
-                // Dropped: worked out for another state (or not at all).
-                _ => {
-                    let side = match self.state {
-                        State::SlideLeft => Side::Left,
-                        _ => Side::Right,
-                    };
-                    let heading = self.wall_heading(side);
-                    self.follow_wall.execute(heading, now, v_max)
-                }
-            },
+            State::SlideLeft => self.slide_command(Side::Left, now, v_max),
+            State::SlideRight => self.slide_command(Side::Right, now, v_max),
             State::AtGoal => Command::default(),
         };
         if !(raw.v_m_s.is_finite() && raw.omega_rad_s.is_finite()) {
@@ -314,6 +301,22 @@ impl Supervisor {
             command,
             tracker,
         });
+    }
+
+    /// This loop's sliding command on `side`: the one worked out ahead if
+    /// it was for this state, else (dropped, or never worked out) now.
+    #[inline]
+    fn slide_command(&mut self, side: Side, now_s: f64, v_max: f64) -> Command {
+        match self.ahead.take() {
+            Some(ahead) if ahead.state == self.state => {
+                self.follow_wall.tracker = ahead.tracker;
+                ahead.command
+            }
+            _ => {
+                let heading = self.wall_heading(side);
+                self.follow_wall.execute(heading, now_s, v_max)
+            }
+        }
     }
 
     /// This loop's go-to-goal heading.
