@@ -429,7 +429,7 @@ impl ClearanceGuard {
 
 /// The pairs of sensors next to each other round the robot (by heading),
 /// less than a right angle apart.
-fn neighbouring_sensors(robot: &RobotDescription) -> Vec<(usize, usize)> {
+pub(crate) fn neighbouring_sensors(robot: &RobotDescription) -> Vec<(usize, usize)> {
     let mut order: Vec<usize> = (0..robot.sensors.len()).collect();
     let heading = |i: usize| crate::geometry::normalize_angle(robot.sensors[i].heading_rad);
     order.sort_by(|&a, &b| heading(a).total_cmp(&heading(b)));

@@ -34,15 +34,18 @@
 
 mod annotation;
 mod classic;
+mod fault_monitor;
 #[cfg(feature = "sim")]
 mod file;
 pub(crate) mod guard;
 mod params;
+pub(crate) mod reading_floor;
 
 pub use annotation::{Annotation, Frame, Importance, Shape, Style};
 pub use classic::{Classic, ClassicBrain};
 #[cfg(feature = "sim")]
 pub use file::{apply_setting, brain_file_text, load_brain_file, parse_brain, BrainFileError};
+pub use fault_monitor::{FaultMonitor, FaultMonitored, Failure};
 pub use guard::{ClearanceGuard, GuardSettings, Guarded, Intervention};
 pub use params::{BrainConfig, BrainKind, ParamError, ParamSpec};
 

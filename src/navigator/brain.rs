@@ -16,6 +16,7 @@ use crate::brain::{
 };
 use crate::controllers::{Command, Perception};
 use crate::geometry::Pose;
+use super::sensing::IrInterpretation;
 use crate::supervisor::perceive::{self, Decoders};
 use crate::supervisor::Odometry;
 use nalgebra::Vector2;
@@ -123,6 +124,8 @@ pub struct NavigatorBrain {
     settings: NavigatorSettings,
     decoders: Decoders,
     readings: Vec<u32>,
+    /// Which decoded IR hits are obstacles rather than noise.
+    sensing: IrInterpretation,
     /// The last sonar ranges, one per ranger (m).
     ranges_m: Vec<f64>,
     /// Whether `ranges_m` was read this step (the robot has rangers and
@@ -217,6 +220,7 @@ impl NavigatorBrain {
             settings: s,
             decoders: perceive::decoders(&robot.sensors),
             readings: vec![0; n],
+            sensing: IrInterpretation::new(&robot.sensors, s.ir_noise_sd),
             ranges_m: vec![f64::INFINITY; robot.rangers.len()],
             ranged: false,
             perception: Perception {
@@ -344,6 +348,8 @@ impl NavigatorBrain {
                 e.sensor, e.reading
             ))
         })?;
+        self.sensing
+            .confirm(&self.readings, &mut self.perception.detections);
         let trust = self.settings.ir_trust_m;
         for (hit, &d) in self
             .perception

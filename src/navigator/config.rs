@@ -12,6 +12,11 @@ pub struct NavigatorSettings {
     pub ir_trust_m: f64,
     /// Sonar hits farther than this count as nothing seen out to here (m).
     pub sonar_trust_m: f64,
+    /// The IR noise expected before any is measured, as a fraction of a
+    /// sensor's reading span.
+    pub ir_noise_sd: f64,
+    /// Whether a fault monitor watches the sensors and encoders (1) or not (0).
+    pub fault_monitor: f64,
     /// A map cell's side (m).
     pub cell_m: f64,
     /// The map window's side, in cells.
@@ -206,6 +211,14 @@ const PARAMS: &[Param] = &[
         spec: spec("sense.sonar_trust_m", SONAR_TRUST_M, 0.0, 2.0, "m", true, "A sonar echo farther than this counts as nothing seen out to here: a ranger reports the nearest object anywhere in its cone, which the map puts on the cone's axis, so the farther the echo, the farther to the side of it the object may really be. 0 ignores the sonar; a robot without rangers is not affected."),
         field: |s| &mut s.sonar_trust_m,
     },
+    Param {
+        spec: spec("sense.ir_noise_sd", 1.0 / 60.0, 0.0, 0.2, "1", true, "The noise on an IR reading expected before any is measured, as a fraction of the sensor's reading span (1/60, the realistic noise profile's); the navigator learns each sensor's floor and the noise online from then on, and a reading is an obstacle only well above the floor or above it on two steps running (see docs/noise.md)."),
+        field: |s| &mut s.ir_noise_sd,
+    },
+    Param {
+        spec: spec("monitor.enabled", 1.0, 0.0, 1.0, "1", false, "1: a fault monitor watches the sensors and encoders and stops the robot with outcome `fault` when one fails (a sensor dead or stuck, an encoder that stops counting); 0: none."),
+        field: |s| &mut s.fault_monitor,
+    },
 ];
 
 /// The default of `sense.sonar_trust_m` (m).
@@ -231,6 +244,8 @@ impl NavigatorSettings {
         NavigatorSettings {
             ir_trust_m: 0.0,
             sonar_trust_m: 0.0,
+            ir_noise_sd: 0.0,
+            fault_monitor: 0.0,
             cell_m: 0.0,
             window_cells: 0.0,
             margin_m: 0.0,

@@ -42,7 +42,11 @@
 //! The brain the [`Navigator`] kind builds is a [`NavigatorBrain`] inside a
 //! [`Guarded`] layer (`src/brain/guard.rs`), which
 //! scales each wheel command so that no sensor reading says the body
-//! would come nearer than the stop distance along the commanded motion.
+//! would come nearer than the stop distance along the commanded motion,
+//! inside a [`FaultMonitored`] layer (`src/brain/fault_monitor.rs`,
+//! `monitor.enabled`), which stops the robot with outcome `fault` when a
+//! sensor or an encoder fails. Under noise, `sensing.rs` tells obstacles
+//! from noise at the floor of the IR sensors' range.
 //!
 //! ```
 //! use sobot::brain::{BrainConfig, BrainSetup};
@@ -68,6 +72,7 @@ mod manoeuvre;
 mod mapping;
 mod path;
 mod planner;
+mod sensing;
 mod termination;
 
 pub use brain::{NavState, NavigatorBrain, NavigatorStats};
@@ -75,7 +80,8 @@ pub use config::NavigatorSettings;
 pub use termination::GiveUp;
 
 use crate::brain::{
-    Brain, BrainKind, BrainSetup, ClearanceGuard, GuardSettings, Guarded, ParamSpec,
+    Brain, BrainKind, BrainSetup, ClearanceGuard, FaultMonitor, FaultMonitored, GuardSettings,
+    Guarded, ParamSpec,
 };
 
 /// The navigator's kind: `--brain navigator`.
@@ -114,9 +120,13 @@ impl BrainKind for Navigator {
     }
 
     fn build(&self, values: &[f64], setup: &BrainSetup<'_>) -> Box<dyn Brain> {
-        Box::new(Navigator::guarded(
-            setup,
-            NavigatorSettings::from_values(values),
-        ))
+        let settings = NavigatorSettings::from_values(values);
+        let guarded = Navigator::guarded(setup, settings);
+        if settings.fault_monitor >= 0.5 {
+            let monitor = FaultMonitor::new(setup, settings.ir_noise_sd);
+            Box::new(FaultMonitored::new(guarded, monitor))
+        } else {
+            Box::new(guarded)
+        }
     }
 }

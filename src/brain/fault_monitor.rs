@@ -1,0 +1,467 @@
+//! A fault monitor: a layer that wraps any [`Brain`], watches what passes
+//! between it and the robot — IR readings, encoder counts, wheel commands —
+//! and stops the robot, with a [`BrainError::Fault`] (the run's outcome
+//! `fault`), when the hardware has failed in a way that could make the
+//! brain drive into something.
+//!
+//! [`FaultMonitored`] runs the brain it wraps on a robot of its own making,
+//! like the [clearance guard](super::Guarded): reads pass through and are
+//! recorded; the wheel command is checked against them before it reaches
+//! the wheels, and with a fault found the wheels get 0 instead. The
+//! monitor knows only what the robot has: its body description, its
+//! readings and counts over time, and the commands given. It keeps its own
+//! odometry from the counts it sees.
+//!
+//! The rules (each needs its evidence on [`CONFIRM_STEPS`] steps running):
+//!
+//! - **A sensor reads too little** (dropped out, or stuck at a weak
+//!   reading): a surface the robot saw in the last [`MEMORY_STEPS`] steps
+//!   — a segment between two hits of one sensor on successive steps, or of
+//!   two neighbouring sensors on one step, each pair nearer than
+//!   [`SURFACE_GAP_M`] — crosses the sensor's beam so near that, even
+//!   [`SLACK_M`] beyond it, the reading would be [`EXPECT_WIDTHS`] noise
+//!   widths above the floor, and the sensor reads [`MISS_WIDTHS`] widths
+//!   or less above it. (The surface must cross the beam at more than
+//!   [`GRAZING_RAD`], so a beam running along a wall does not count.)
+//! - **A sensor is stuck**: under measurable noise (the readings' noise,
+//!   learned as by the navigator, at least [`NOISY_COUNTS`]), the exact
+//!   same reading above the floor and below the ceiling on
+//!   [`STUCK_STEPS`] steps running while the robot moved or turned (its
+//!   odometry). Without noise a steady reading is no sign of a fault (a
+//!   robot driving along a wall reads the same), and a stuck reading only
+//!   errs towards obstacles that are not there unless it is too weak, which
+//!   the first rule sees.
+//! - **An encoder stopped**: its count unchanged on [`CONFIRM_STEPS`] steps
+//!   running while its wheel was commanded at [`TURNING_RAD_S`] or more and
+//!   the other encoder counted.
+//!
+//! The rates of false alarms (runs stopped with no fault scheduled) are
+//! measured in `docs/noise.md`.
+
+use super::reading_floor::ReadingFloor;
+use super::{
+    Annotation, Brain, BrainError, BrainHardware, BrainRobot, BrainSetup, HardwareError,
+    StateInfo, StepReport,
+};
+use crate::geometry::Pose;
+use crate::hal::{
+    ErrorType, ProximitySensors, RangeSensors, SensorResponse, WheelDrive, WheelEncoders,
+};
+use crate::supervisor::Odometry;
+use nalgebra::Vector2;
+use std::collections::VecDeque;
+
+/// How many steps running a fault's evidence must hold.
+pub const CONFIRM_STEPS: u32 = 3;
+/// How many steps running a reading must repeat to be stuck.
+pub const STUCK_STEPS: u32 = 6;
+/// How long the monitor remembers the surfaces it saw (steps).
+pub const MEMORY_STEPS: u64 = 30;
+/// Two hits nearer than this are taken to lie on one surface (m).
+pub const SURFACE_GAP_M: f64 = 0.04;
+/// A surface crossing a beam counts this much further away (m).
+pub const SLACK_M: f64 = 0.02;
+/// A surface crossing a beam must make the reading this many noise widths
+/// above its floor (taken [`SLACK_M`] further) for a miss to count.
+pub const EXPECT_WIDTHS: f64 = 6.0;
+/// A reading this many noise widths above its floor is a hit that maps a surface.
+pub const HIT_WIDTHS: f64 = 5.0;
+/// A reading at most this many noise widths above its floor reads nothing.
+pub const MISS_WIDTHS: f64 = 2.0;
+/// A surface meets a beam at more than this angle for a miss to count (rad).
+pub const GRAZING_RAD: f64 = 0.35;
+/// The noise (counts) above which an exact repeat is suspicious.
+pub const NOISY_COUNTS: f64 = 3.0;
+/// A wheel commanded at least this fast must count (rad/s).
+pub const TURNING_RAD_S: f64 = 0.5;
+/// The robot moved over a stuck reading's steps: this far (m) or this
+/// much turn (rad).
+const MOVED_M: f64 = 0.01;
+const TURNED_RAD: f64 = 0.05;
+
+/// What failed, as the monitor concluded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Failure {
+    /// A sensor reads nothing, or too little, where a surface crosses its beam.
+    SensorBlind {
+        /// The sensor's index.
+        sensor: usize,
+    },
+    /// A sensor repeats one reading exactly, under noise, while the robot moves.
+    SensorStuck {
+        /// The sensor's index.
+        sensor: usize,
+    },
+    /// An encoder stopped counting while its wheel was driven.
+    EncoderStopped {
+        /// 0 left, 1 right.
+        wheel: usize,
+    },
+}
+
+impl core::fmt::Display for Failure {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Failure::SensorBlind { sensor } => write!(
+                f,
+                "fault monitor: sensor {sensor} reads nothing where a surface crosses its beam"
+            ),
+            Failure::SensorStuck { sensor } => write!(
+                f,
+                "fault monitor: sensor {sensor} repeats one reading while the robot moves"
+            ),
+            Failure::EncoderStopped { wheel } => write!(
+                f,
+                "fault monitor: the {} encoder stopped counting while its wheel was driven",
+                ["left", "right"][*wheel]
+            ),
+        }
+    }
+}
+
+/// One sensor as the monitor sees it.
+#[derive(Debug, Clone)]
+struct Beam {
+    at: Vector2<f64>,
+    dir: Vector2<f64>,
+    heading_rad: f64,
+    response: SensorResponse,
+    range_m: f64,
+    /// Its hit on the last step (odometry frame).
+    last_hit: Option<Vector2<f64>>,
+    misses: u32,
+    /// The reading repeated, and for how many steps, from which pose.
+    repeated: (u32, u32, Pose),
+}
+
+/// A surface seen: a segment in the odometry frame, and the step it was seen on.
+#[derive(Debug, Clone, Copy)]
+struct Surface {
+    a: Vector2<f64>,
+    b: Vector2<f64>,
+    step: u64,
+}
+
+/// The monitor's state: what it has seen and what it concluded.
+#[derive(Debug, Clone)]
+pub struct FaultMonitor {
+    beams: Vec<Beam>,
+    /// Pairs of neighbouring sensors (by heading, less than a right angle apart).
+    neighbours: Vec<(usize, usize)>,
+    floor: ReadingFloor,
+    odometry: Odometry,
+    surfaces: VecDeque<Surface>,
+    step: u64,
+    /// The last counts, the steps each wheel has not counted while driven.
+    ticks: Option<[i64; 2]>,
+    still: [u32; 2],
+    /// The last wheel command (rad/s).
+    command: [f64; 2],
+    failure: Option<Failure>,
+    /// This step's readings, not yet checked.
+    pending: Vec<u32>,
+    has_pending: bool,
+}
+
+impl FaultMonitor {
+    /// A monitor for `setup`'s robot, expecting IR noise of `expected_sd`
+    /// of a sensor's reading span until it has measured the noise.
+    pub fn new(setup: &BrainSetup<'_>, expected_sd: f64) -> Self {
+        let robot = setup.robot;
+        let beams = robot
+            .sensors
+            .iter()
+            .map(|s| Beam {
+                at: Vector2::new(s.x_m, s.y_m),
+                dir: Vector2::new(s.heading_rad.cos(), s.heading_rad.sin()),
+                heading_rad: s.heading_rad,
+                response: s.response.clone(),
+                range_m: s.response.max_range_m(),
+                last_hit: None,
+                misses: 0,
+                repeated: (u32::MAX, 0, setup.start),
+            })
+            .collect();
+        FaultMonitor {
+            beams,
+            neighbours: super::guard::neighbouring_sensors(robot),
+            floor: ReadingFloor::new(&robot.sensors, expected_sd),
+            odometry: Odometry::new(
+                setup.start,
+                robot.wheel_radius_m,
+                robot.wheel_base_m,
+                robot.ticks_per_revolution,
+            ),
+            surfaces: VecDeque::new(),
+            step: 0,
+            ticks: None,
+            still: [0; 2],
+            command: [0.0; 2],
+            failure: None,
+            pending: Vec::new(),
+            has_pending: false,
+        }
+    }
+
+    /// What it concluded failed, once it has.
+    pub fn failure(&self) -> Option<Failure> {
+        self.failure
+    }
+
+    /// Notes one step's readings, to be checked by [`FaultMonitor::check`]
+    /// once the step's counts are in too.
+    pub fn observe_readings(&mut self, readings: &[u32]) {
+        self.pending.clear();
+        self.pending.extend_from_slice(readings);
+        self.has_pending = true;
+    }
+
+    /// Checks the readings noted this step, if any, against what was seen
+    /// before (robot pose from the monitor's odometry).
+    pub fn check(&mut self) {
+        if !core::mem::take(&mut self.has_pending) {
+            return;
+        }
+        let readings = core::mem::take(&mut self.pending);
+        self.check_readings(&readings);
+        self.pending = readings;
+    }
+
+    fn check_readings(&mut self, readings: &[u32]) {
+        self.step += 1;
+        self.floor.observe(readings);
+        let pose = self.odometry.pose;
+        let sd = self.floor.noise_sd();
+        // This step's hits, robot frame.
+        let mut hits: Vec<Option<Vector2<f64>>> = Vec::with_capacity(self.beams.len());
+        for (i, (&r, beam)) in readings.iter().zip(&self.beams).enumerate() {
+            let d = beam.response.distance(r);
+            let hit = (self.floor.widths_above_floor(i, r) >= HIT_WIDTHS
+                && beam.response.detects(d))
+            .then(|| beam.at + beam.dir * d);
+            hits.push(hit);
+        }
+        // Misses against what was seen before this step.
+        for (i, (&r, beam)) in readings.iter().zip(self.beams.iter_mut()).enumerate() {
+            let reads_nothing = self.floor.widths_above_floor(i, r) <= MISS_WIDTHS;
+            let missed = reads_nothing && surface_in_beam(&self.surfaces, beam, &pose, &self.floor, i);
+            beam.misses = if missed { beam.misses + 1 } else { 0 };
+            if beam.misses >= CONFIRM_STEPS && self.failure.is_none() {
+                self.failure = Some(Failure::SensorBlind { sensor: i });
+            }
+            // Exact repeats under noise while the robot moves.
+            let (value, count, since) = beam.repeated;
+            let (lo, hi) = beam.response.reading_range();
+            let informative = r as f64 > self.floor.floor(i) + 1.0 && r < hi && r > lo;
+            beam.repeated = if r == value && informative {
+                (value, count + 1, since)
+            } else {
+                (r, 1, pose)
+            };
+            let (_, count, since) = beam.repeated;
+            let moved = (pose.position() - since.position()).norm() >= MOVED_M
+                || crate::geometry::normalize_angle(pose.theta - since.theta).abs() >= TURNED_RAD;
+            if sd >= NOISY_COUNTS && count >= STUCK_STEPS && moved && self.failure.is_none() {
+                self.failure = Some(Failure::SensorStuck { sensor: i });
+            }
+        }
+        // Remember this step's surfaces.
+        let world = |p: Vector2<f64>| pose.transform_point(p);
+        for (beam, hit) in self.beams.iter_mut().zip(&hits) {
+            let now = hit.map(world);
+            if let (Some(a), Some(b)) = (beam.last_hit, now) {
+                if (a - b).norm() < SURFACE_GAP_M {
+                    self.surfaces.push_back(Surface { a, b, step: self.step });
+                }
+            }
+            beam.last_hit = now;
+        }
+        for &(i, j) in &self.neighbours {
+            if let (Some(a), Some(b)) = (hits[i], hits[j]) {
+                if (a - b).norm() < SURFACE_GAP_M {
+                    let (a, b) = (world(a), world(b));
+                    self.surfaces.push_back(Surface { a, b, step: self.step });
+                }
+            }
+        }
+        while self
+            .surfaces
+            .front()
+            .is_some_and(|s| s.step + MEMORY_STEPS < self.step)
+        {
+            self.surfaces.pop_front();
+        }
+    }
+
+    /// Folds in the encoder counts.
+    pub fn observe_ticks(&mut self, ticks: [i64; 2]) {
+        self.odometry.update(ticks);
+        if let Some(before) = self.ticks {
+            let counted = [ticks[0] != before[0], ticks[1] != before[1]];
+            for w in 0..2 {
+                let driven = self.command[w].abs() >= TURNING_RAD_S;
+                self.still[w] = if driven && !counted[w] && counted[1 - w] {
+                    self.still[w] + 1
+                } else {
+                    0
+                };
+                if self.still[w] >= CONFIRM_STEPS && self.failure.is_none() {
+                    self.failure = Some(Failure::EncoderStopped { wheel: w });
+                }
+            }
+        }
+        self.ticks = Some(ticks);
+    }
+
+    /// Notes the wheel command sent (rad/s).
+    pub fn observe_command(&mut self, left: f64, right: f64) {
+        self.command = [left, right];
+    }
+}
+
+/// Whether a remembered surface crosses `beam` (robot at `pose`) so near
+/// that sensor `i` should read it clearly.
+fn surface_in_beam(
+    surfaces: &VecDeque<Surface>,
+    beam: &Beam,
+    pose: &Pose,
+    floor: &ReadingFloor,
+    i: usize,
+) -> bool {
+    let origin = pose.transform_point(beam.at);
+    let heading = pose.theta + beam.heading_rad;
+    let dir = Vector2::new(heading.cos(), heading.sin());
+    // The farthest crossing whose reading, SLACK_M further, is still clear.
+    let far = (0..=40)
+        .map(|k| beam.range_m * k as f64 / 40.0)
+        .take_while(|&t| {
+            let expected = beam.response.reading(Some(t + SLACK_M));
+            floor.widths_above_floor(i, expected) >= EXPECT_WIDTHS
+        })
+        .last();
+    let Some(far) = far else {
+        return false;
+    };
+    surfaces.iter().any(|s| {
+        let u = s.b - s.a;
+        let len = u.norm();
+        if len < 1e-9 {
+            return false;
+        }
+        let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
+        let sin = cross(dir, u / len).abs();
+        if sin < GRAZING_RAD.sin() {
+            return false;
+        }
+        let denom = cross(dir, u);
+        let w = s.a - origin;
+        let t = cross(w, u) / denom;
+        let along = cross(w, dir) / denom;
+        (0.0..=1.0).contains(&along) && t > 0.0 && t <= far
+    })
+}
+
+/// A brain with a fault monitor between it and the robot.
+#[derive(Debug)]
+pub struct FaultMonitored<B> {
+    inner: B,
+    monitor: FaultMonitor,
+}
+
+impl<B> FaultMonitored<B> {
+    /// `inner`, watched by `monitor`.
+    pub fn new(inner: B, monitor: FaultMonitor) -> Self {
+        FaultMonitored { inner, monitor }
+    }
+
+    /// The brain it wraps.
+    pub fn inner(&self) -> &B {
+        &self.inner
+    }
+
+    /// The monitor.
+    pub fn monitor(&self) -> &FaultMonitor {
+        &self.monitor
+    }
+}
+
+/// The robot the wrapped brain drives: the real one, watched.
+struct Watched<'m, 'r, 'a> {
+    robot: &'r mut BrainRobot<'a>,
+    monitor: &'m mut FaultMonitor,
+}
+
+impl ErrorType for Watched<'_, '_, '_> {
+    type Error = HardwareError;
+}
+
+impl ProximitySensors for Watched<'_, '_, '_> {
+    fn read_proximity_sensors(&mut self, readings: &mut [u32]) -> Result<(), HardwareError> {
+        self.robot.read_proximity_sensors(readings)?;
+        self.monitor.observe_readings(readings);
+        Ok(())
+    }
+}
+
+impl BrainHardware for Watched<'_, '_, '_> {
+    fn range_sensors(&mut self) -> Option<&mut dyn RangeSensors<Error = HardwareError>> {
+        self.robot.range_sensors()
+    }
+}
+
+impl WheelEncoders for Watched<'_, '_, '_> {
+    fn read_wheel_encoders(&mut self) -> Result<[i64; 2], HardwareError> {
+        let ticks = self.robot.read_wheel_encoders()?;
+        self.monitor.observe_ticks(ticks);
+        Ok(ticks)
+    }
+}
+
+impl WheelDrive for Watched<'_, '_, '_> {
+    fn set_wheel_drive_rates(&mut self, left: f64, right: f64) -> Result<(), HardwareError> {
+        self.monitor.check();
+        if self.monitor.failure.is_some() {
+            return self.robot.set_wheel_drive_rates(0.0, 0.0);
+        }
+        self.monitor.observe_command(left, right);
+        self.robot.set_wheel_drive_rates(left, right)
+    }
+}
+
+impl<B: Brain> Brain for FaultMonitored<B> {
+    fn step(&mut self, robot: &mut BrainRobot<'_>, dt_s: f64) -> Result<StepReport, BrainError> {
+        if let Some(failure) = self.monitor.failure {
+            let _ = robot.set_wheel_drive_rates(0.0, 0.0);
+            return Err(BrainError::Fault(failure.to_string()));
+        }
+        let mut watched = Watched {
+            robot,
+            monitor: &mut self.monitor,
+        };
+        let report = self.inner.step(&mut watched, dt_s)?;
+        self.monitor.check();
+        match self.monitor.failure {
+            Some(failure) => {
+                let _ = robot.set_wheel_drive_rates(0.0, 0.0);
+                Err(BrainError::Fault(failure.to_string()))
+            }
+            None => Ok(report),
+        }
+    }
+
+    fn state(&self) -> &'static str {
+        self.inner.state()
+    }
+
+    fn states(&self) -> &'static [StateInfo] {
+        self.inner.states()
+    }
+
+    fn estimated_pose(&self) -> Option<Pose> {
+        self.inner.estimated_pose()
+    }
+
+    fn annotations(&self, out: &mut Vec<Annotation>) {
+        self.inner.annotations(out);
+    }
+}
