@@ -24,7 +24,8 @@
 //!   or less above it. (The surface must cross the beam at more than
 //!   [`GRAZING_RAD`], so a beam running along a wall does not count.)
 //! - **A sensor is stuck**: under measurable noise (the readings' noise,
-//!   learned as by the navigator, at least [`NOISY_COUNTS`]), the exact
+//!   learned as by the navigator, at least [`NOISY_COUNTS`], and fewer than
+//!   60 % of successive quiet readings alike), the exact
 //!   same reading above the floor and below the ceiling on
 //!   [`STUCK_STEPS`] steps running while the robot moved or turned (its
 //!   odometry). Without noise a steady reading is no sign of a fault (a
@@ -71,7 +72,7 @@ pub const MISS_WIDTHS: f64 = 2.0;
 /// A surface meets a beam at more than this angle for a miss to count (rad).
 pub const GRAZING_RAD: f64 = 0.35;
 /// The noise (counts) above which an exact repeat is suspicious.
-pub const NOISY_COUNTS: f64 = 3.0;
+pub const NOISY_COUNTS: f64 = 10.0;
 /// A wheel commanded at least this fast must count (rad/s).
 pub const TURNING_RAD_S: f64 = 0.5;
 /// The robot moved over a stuck reading's steps: this far (m) or this
@@ -261,7 +262,7 @@ impl FaultMonitor {
             let (_, count, since) = beam.repeated;
             let moved = (pose.position() - since.position()).norm() >= MOVED_M
                 || crate::geometry::normalize_angle(pose.theta - since.theta).abs() >= TURNED_RAD;
-            if sd >= NOISY_COUNTS && count >= STUCK_STEPS && moved && self.failure.is_none() {
+            if self.floor.noisy() && sd >= NOISY_COUNTS && count >= STUCK_STEPS && moved && self.failure.is_none() {
                 self.failure = Some(Failure::SensorStuck { sensor: i });
             }
         }
@@ -440,6 +441,7 @@ impl<B: Brain> Brain for FaultMonitored<B> {
         };
         let report = self.inner.step(&mut watched, dt_s)?;
         self.monitor.check();
+        if let Some(f) = self.monitor.failure { if std::env::var("FMDEBUG").is_ok() { eprintln!("DEBUG {f} step {} ticks {:?} cmd {:?}", self.monitor.step, self.monitor.ticks, self.monitor.command); } }
         match self.monitor.failure {
             Some(failure) => {
                 let _ = robot.set_wheel_drive_rates(0.0, 0.0);

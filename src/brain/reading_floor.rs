@@ -22,6 +22,13 @@
 //!   surface came into range from counting. Without noise, readings in
 //!   open space repeat exactly, and the estimate falls to 0.
 //!
+//! - **Noisy or not**: the share of those pairs that read exactly alike.
+//!   Without noise a sensor facing open space reads its floor again and
+//!   again (a share near 1); under noise only pairs both clamped at the
+//!   floor do (a quarter to a half). Below [`NOISY_BELOW_SAME_SHARE`] the
+//!   readings are noisy; otherwise the noise counts as 0, whatever spread
+//!   surfaces coming into range make.
+//!
 //! The tracker starts from the declared expected noise and the nominal
 //! floors, so a brain is careful from its first step.
 
@@ -32,6 +39,13 @@ use crate::hal::SensorPlacement;
 /// whose floor sits at the clamp differ by, per unit of noise (by
 /// simulation; 0.69 to 1.10 for offsets of ±0.3 noise widths).
 pub(crate) const CLAMPED_DIFF_Q75: f64 = 0.906;
+
+/// How fast the share of exact repeats follows (per pair).
+const SAME_SHARE_RATE: f64 = 0.002;
+
+/// Readings are noisy when fewer than this share of successive quiet
+/// pairs repeat exactly.
+pub(crate) const NOISY_BELOW_SAME_SHARE: f64 = 0.6;
 
 /// The quiet band's height above the floor, in noise widths.
 const QUIET_BAND_WIDTHS: f64 = 4.0;
@@ -50,6 +64,9 @@ pub(crate) struct ReadingFloor {
     diff_q75: f64,
     /// The declared expected noise (counts), which sets the band's least height.
     declared: f64,
+    /// The share of successive quiet pairs that read exactly alike (a
+    /// moving average): near 1 without noise, a half or less with it.
+    same_share: f64,
 }
 
 impl ReadingFloor {
@@ -72,12 +89,13 @@ impl ReadingFloor {
             has_last: false,
             diff_q75: declared * CLAMPED_DIFF_Q75,
             declared,
+            same_share: if declared > 0.0 { 0.25 } else { 1.0 },
         }
     }
 
     /// Folds in one step's readings.
     pub fn observe(&mut self, readings: &[u32]) {
-        let sd = self.noise_sd();
+        let sd = self.spread();
         let band = QUIET_BAND_WIDTHS * sd.max(self.declared);
         let floor_step = (sd / 16.0).max(0.25);
         for (i, &r) in readings.iter().enumerate().take(self.floor.len()) {
@@ -104,6 +122,8 @@ impl ReadingFloor {
     /// count at least), so it follows any scale of noise in a few dozen
     /// readings.
     fn track_difference(&mut self, d: f64) {
+        let same = if d == 0.0 { 1.0 } else { 0.0 };
+        self.same_share += SAME_SHARE_RATE * (same - self.same_share);
         let step = (self.diff_q75 / 16.0).max(0.25);
         if d > self.diff_q75 {
             self.diff_q75 += 3.0 * step;
@@ -112,9 +132,29 @@ impl ReadingFloor {
         }
     }
 
-    /// The estimated noise on a reading (counts, one standard deviation).
+    /// The estimated noise on a reading (counts, one standard deviation):
+    /// 0 while the readings are not [`noisy`](ReadingFloor::noisy) (what
+    /// little spread is measured then comes from surfaces coming into
+    /// range, not from noise).
     pub fn noise_sd(&self) -> f64 {
+        if self.noisy() {
+            self.spread()
+        } else {
+            0.0
+        }
+    }
+
+    /// The spread of successive quiet readings, as a noise width (counts).
+    fn spread(&self) -> f64 {
         self.diff_q75 / CLAMPED_DIFF_Q75
+    }
+
+    /// Whether the readings are noisy: fewer than [`NOISY_BELOW_SAME_SHARE`]
+    /// of successive quiet readings repeat exactly (without noise, a
+    /// sensor facing open space reads its floor again and again; under
+    /// noise, only where both readings are clamped at the floor).
+    pub fn noisy(&self) -> bool {
+        self.same_share < NOISY_BELOW_SAME_SHARE
     }
 
     /// Sensor `i`'s estimated floor (counts).
@@ -158,10 +198,12 @@ mod tests {
         let robot = RobotDescription::khepera_iii();
         let mut f = ReadingFloor::new(&robot.sensors, 1.0 / 60.0);
         assert!((f.noise_sd() - 65.7).abs() < 0.1, "{}", f.noise_sd());
+        assert!(f.noisy(), "careful before anything is measured");
         for _ in 0..100 {
             f.observe(&[18; 9]);
         }
         assert_eq!(f.noise_sd(), 0.0);
+        assert!(!f.noisy());
         assert_eq!(f.floor(4), 18.0);
         assert!(f.widths_above_floor(4, 19) >= 1.0);
     }
@@ -179,6 +221,7 @@ mod tests {
                     .collect();
                 f.observe(&r);
             }
+            assert!(f.noisy(), "{sd}");
             let est = f.noise_sd();
             assert!(est > 0.75 * sd && est < 1.3 * sd, "{sd}: {est}");
             assert!((f.floor(0) - 78.0).abs() < 0.25 * sd, "{sd}: {}", f.floor(0));
