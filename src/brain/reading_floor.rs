@@ -47,6 +47,10 @@ const SAME_SHARE_RATE: f64 = 0.002;
 /// pairs repeat exactly.
 pub(crate) const NOISY_BELOW_SAME_SHARE: f64 = 0.6;
 
+/// The noise counts as measured after this many quiet pairs (two steps
+/// of nine sensors).
+pub(crate) const MEASURED_PAIRS: u64 = 18;
+
 /// The quiet band's height above the floor, in noise widths.
 const QUIET_BAND_WIDTHS: f64 = 4.0;
 
@@ -67,6 +71,8 @@ pub(crate) struct ReadingFloor {
     /// The share of successive quiet pairs that read exactly alike (a
     /// moving average): near 1 without noise, a half or less with it.
     same_share: f64,
+    /// How many successive quiet pairs it has seen.
+    pairs: u64,
 }
 
 impl ReadingFloor {
@@ -90,6 +96,7 @@ impl ReadingFloor {
             diff_q75: declared * CLAMPED_DIFF_Q75,
             declared,
             same_share: if declared > 0.0 { 0.25 } else { 1.0 },
+            pairs: 0,
         }
     }
 
@@ -123,7 +130,10 @@ impl ReadingFloor {
     /// readings.
     fn track_difference(&mut self, d: f64) {
         let same = if d == 0.0 { 1.0 } else { 0.0 };
-        self.same_share += SAME_SHARE_RATE * (same - self.same_share);
+        // A plain mean over the first pairs, a moving average after.
+        self.pairs += 1;
+        let rate = (1.0 / self.pairs as f64).max(SAME_SHARE_RATE);
+        self.same_share += rate * (same - self.same_share);
         let step = (self.diff_q75 / 16.0).max(0.25);
         if d > self.diff_q75 {
             self.diff_q75 += 3.0 * step;
@@ -139,6 +149,16 @@ impl ReadingFloor {
     pub fn noise_sd(&self) -> f64 {
         if self.noisy() {
             self.spread()
+        } else {
+            0.0
+        }
+    }
+
+    /// The noise measured so far (counts): 0 until [`MEASURED_PAIRS`]
+    /// pairs have been seen, or while the readings are not noisy.
+    pub fn measured_noise_sd(&self) -> f64 {
+        if self.pairs >= MEASURED_PAIRS {
+            self.noise_sd()
         } else {
             0.0
         }

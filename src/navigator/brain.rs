@@ -342,14 +342,13 @@ impl NavigatorBrain {
         }
         let ticks = robot.read_wheel_encoders().map_err(BrainError::Hardware)?;
         self.odometry.update(ticks);
+        self.sensing.interpret(&mut self.readings);
         perceive::perceive(&self.decoders, &self.readings, &mut self.perception).map_err(|e| {
             BrainError::Fault(format!(
                 "sensor {} read {}, which it cannot produce",
                 e.sensor, e.reading
             ))
         })?;
-        self.sensing
-            .confirm(&self.readings, &mut self.perception.detections);
         let trust = self.settings.ir_trust_m;
         for (hit, &d) in self
             .perception

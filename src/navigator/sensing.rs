@@ -31,10 +31,17 @@ pub(crate) const CLEAR_WIDTHS: f64 = 5.0;
 /// is an obstacle.
 pub(crate) const AGREE_WIDTHS: f64 = 3.0;
 
+/// A reading taken as an obstacle is read this many noise widths higher:
+/// the obstacle may be that much nearer than the reading says.
+pub(crate) const NEAR_SIDE_WIDTHS: f64 = 3.0;
+
 /// The navigator's reading of its IR sensors under noise.
 #[derive(Debug, Clone)]
 pub(crate) struct IrInterpretation {
     floor: ReadingFloor,
+    /// Each sensor's nominal no-detection reading and its highest reading.
+    nothing: Vec<u32>,
+    ceiling: Vec<u32>,
     /// Whether each sensor's last reading was [`AGREE_WIDTHS`] above its floor.
     was_above: Vec<bool>,
 }
@@ -44,21 +51,46 @@ impl IrInterpretation {
     pub fn new(sensors: &[SensorPlacement], expected_sd: f64) -> Self {
         IrInterpretation {
             floor: ReadingFloor::new(sensors, expected_sd),
+            nothing: sensors.iter().map(|s| s.response.reading(None)).collect(),
+            ceiling: sensors
+                .iter()
+                .map(|s| s.response.reading_range().1)
+                .collect(),
             was_above: vec![false; sensors.len()],
         }
     }
 
-    /// Learns from this step's `readings`, then clears every detection
-    /// among `detections` (one per sensor, as decoded) that the readings do
-    /// not make an obstacle.
-    pub fn confirm(&mut self, readings: &[u32], detections: &mut [bool]) {
+    /// Learns from this step's `readings` (one per sensor), then rewrites
+    /// them as the navigator takes them: a reading that is not an
+    /// obstacle becomes the sensor's nominal "nothing"; one that is reads
+    /// [`NEAR_SIDE_WIDTHS`] noise widths higher (the near side of what it
+    /// may mean) once the noise is measured. While the readings are not
+    /// noisy, they stay as they are.
+    pub fn interpret(&mut self, readings: &mut [u32]) {
         self.floor.observe(readings);
-        for (i, (&r, hit)) in readings.iter().zip(detections.iter_mut()).enumerate() {
-            let widths = self.floor.widths_above_floor(i, r);
+        let sd = self.floor.noise_sd();
+        let nearer_by = NEAR_SIDE_WIDTHS * self.floor.measured_noise_sd();
+        for (i, r) in readings.iter_mut().enumerate().take(self.nothing.len()) {
+            let widths = self.floor.widths_above_floor(i, *r);
             let above = widths >= AGREE_WIDTHS;
             let was_above = core::mem::replace(&mut self.was_above[i], above);
-            *hit &= widths >= CLEAR_WIDTHS || (above && was_above);
+            if sd == 0.0 || !self.plausible(i, *r) {
+                continue;
+            }
+            *r = if widths >= CLEAR_WIDTHS || (above && was_above) {
+                let nearer = *r as f64 + nearer_by;
+                nearer.min(self.ceiling[i] as f64).round() as u32
+            } else {
+                self.nothing[i]
+            };
         }
+    }
+
+    /// Whether `r` lies between sensor `i`'s floor and ceiling (an
+    /// implausible reading is left for the decoder to report).
+    fn plausible(&self, i: usize, r: u32) -> bool {
+        let (lo, hi) = (self.nothing[i].min(self.ceiling[i]), self.ceiling[i].max(self.nothing[i]));
+        (lo..=hi).contains(&r)
     }
 
     /// The estimated noise on a reading (counts).
@@ -78,37 +110,30 @@ mod tests {
     }
 
     #[test]
-    fn without_noise_any_count_above_the_floor_is_an_obstacle_once_learned() {
+    fn without_noise_readings_pass_unchanged_once_learned() {
         let mut s = interpretation(1.0 / 60.0);
-        let mut hits = [false; 9];
         for _ in 0..60 {
-            hits = [true; 9];
-            s.confirm(&[18; 9], &mut hits);
+            s.interpret(&mut [18; 9]);
         }
         assert_eq!(s.noise_sd(), 0.0);
-        let mut r = [18; 9];
-        r[4] = 20;
-        hits = [true; 9];
-        s.confirm(&r, &mut hits);
-        assert!(hits[4], "a reading of 20 is an obstacle at once");
+        let mut r = [18, 19, 20, 300, 3960, 18, 18, 18, 18];
+        let before = r;
+        s.interpret(&mut r);
+        assert_eq!(r, before);
     }
 
     #[test]
     fn under_the_declared_noise_a_weak_reading_needs_a_second_step() {
         let mut s = interpretation(1.0 / 60.0);
-        // 66 counts of noise: 18 + 4 widths is weak, 18 + 6 widths clear.
-        let weak = 18 + 4 * 66;
-        let clear = 18 + 6 * 66;
-        let mut r = [18; 9];
-        r[2] = weak;
-        r[3] = clear;
-        let mut hits = [true; 9];
-        s.confirm(&r, &mut hits);
-        assert!(!hits[2] && hits[3], "{hits:?}");
-        let mut hits = [true; 9];
-        s.confirm(&r, &mut hits);
-        assert!(hits[2] && hits[3], "{hits:?}");
-        // A reading at the floor is never an obstacle, whatever decoded.
-        assert!(!hits[0]);
+        // 66 counts of noise expected: 18 + 4 widths is weak, 18 + 6 clear.
+        let (weak, clear) = (18 + 4 * 66, 18 + 6 * 66);
+        let mut r = [18, 18, weak, clear, 40, 18, 18, 18, 18];
+        s.interpret(&mut r);
+        assert_eq!(r[2], 18, "a weak reading alone is nothing");
+        assert!(r[3] > clear, "a clear one is read nearer: {}", r[3]);
+        assert_eq!(r[4], 18, "noise at the floor is nothing");
+        let mut r = [18, 18, weak, clear, 40, 18, 18, 18, 18];
+        s.interpret(&mut r);
+        assert!(r[2] > weak, "the weak reading again is an obstacle");
     }
 }
