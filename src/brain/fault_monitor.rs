@@ -26,9 +26,12 @@
 //! - **A sensor is stuck**: under measurable noise (the readings' noise,
 //!   learned as by the navigator, at least [`NOISY_COUNTS`], and fewer than
 //!   60 % of successive quiet readings alike), the exact
-//!   same reading above the floor and below the ceiling on
-//!   [`STUCK_STEPS`] steps running while the robot moved or turned (its
-//!   odometry). Without noise a steady reading is no sign of a fault (a
+//!   same reading on [`STUCK_STEPS`] steps running, or at its floor on
+//!   [`floor_run_needed`] steps (at least [`STUCK_AT_FLOOR_STEPS`]; a live
+//!   sensor's readings are clamped at the floor, so they repeat there
+//!   now and then), while the robot moved or turned (its odometry). A
+//!   dead sensor reading its floor is one such. A reading at the ceiling
+//!   (touching) never counts. Without noise a steady reading is no sign of a fault (a
 //!   robot driving along a wall reads the same), and a stuck reading only
 //!   errs towards obstacles that are not there unless it is too weak, which
 //!   the first rule sees.
@@ -56,6 +59,26 @@ use std::collections::VecDeque;
 pub const CONFIRM_STEPS: u32 = 3;
 /// How many steps running a reading must repeat to be stuck.
 pub const STUCK_STEPS: u32 = 6;
+/// At least this many steps running a reading at its floor must repeat to
+/// be stuck (a live sensor under noise facing open space reads its floor
+/// about every other step; one whose offset is below the floor more
+/// often, and needs a longer run: see [`floor_run_needed`]).
+pub const STUCK_AT_FLOOR_STEPS: u32 = 40;
+
+/// How fast a sensor's share of readings above its floor follows.
+const ABOVE_SHARE_RATE: f64 = 0.01;
+
+/// How many floor readings in a row are stuck for a sensor that reads
+/// above its floor `share` of the time facing open space: a run that long
+/// happens about once in 10^10 runs of a live sensor (never for a share
+/// below 2 %, which cannot be told from a dead sensor).
+pub fn floor_run_needed(share: f64) -> u32 {
+    if share < 0.02 {
+        return u32::MAX;
+    }
+    let steps = (1e-10f64).ln() / (1.0 - share.min(0.99)).ln();
+    (steps.ceil() as u32).max(STUCK_AT_FLOOR_STEPS)
+}
 /// How long the monitor remembers the surfaces it saw (steps).
 pub const MEMORY_STEPS: u64 = 30;
 /// Two hits nearer than this are taken to lie on one surface (m).
@@ -131,8 +154,11 @@ struct Beam {
     /// Its hit on the last step (odometry frame).
     last_hit: Option<Vector2<f64>>,
     misses: u32,
-    /// The reading repeated, and for how many steps, from which pose.
-    repeated: (u32, u32, Pose),
+    /// The reading repeated, for how many steps, from which pose, and the
+    /// share of its quiet readings above its floor when the run began.
+    repeated: (u32, u32, Pose, f64),
+    /// The share of its quiet readings above its floor (a moving average).
+    above_floor_share: f64,
 }
 
 /// A surface seen: a segment in the odometry frame, and the step it was seen on.
@@ -180,7 +206,8 @@ impl FaultMonitor {
                 range_m: s.response.max_range_m(),
                 last_hit: None,
                 misses: 0,
-                repeated: (u32::MAX, 0, setup.start),
+                repeated: (u32::MAX, 0, setup.start, 0.5),
+                above_floor_share: 0.5,
             })
             .collect();
         FaultMonitor {
@@ -251,18 +278,35 @@ impl FaultMonitor {
                 self.failure = Some(Failure::SensorBlind { sensor: i });
             }
             // Exact repeats under noise while the robot moves.
-            let (value, count, since) = beam.repeated;
+            let (value, count, since, share) = beam.repeated;
+            // At its floor a live sensor's readings repeat now and then
+            // even under noise (they are clamped there): how long a run of
+            // them is surprising depends on how often the sensor has read
+            // above its floor (its share before the run began). A reading
+            // at the ceiling (touching) is no sign of a fault.
             let (lo, hi) = beam.response.reading_range();
-            let informative = r as f64 > self.floor.floor(i) + 1.0 && r < hi && r > lo;
-            beam.repeated = if r == value && informative {
-                (value, count + 1, since)
+            let at_floor = r <= lo || (r as f64) <= self.floor.floor(i) + 1.0;
+            if reads_nothing || at_floor {
+                let above = if at_floor { 0.0 } else { 1.0 };
+                beam.above_floor_share += ABOVE_SHARE_RATE * (above - beam.above_floor_share);
+            }
+            beam.repeated = if r == value {
+                (value, count + 1, since, share)
             } else {
-                (r, 1, pose)
+                (r, 1, pose, beam.above_floor_share)
             };
-            let (_, count, since) = beam.repeated;
+            let (_, count, since, share) = beam.repeated;
+            let needed = if r >= hi {
+                u32::MAX
+            } else if at_floor {
+                floor_run_needed(share)
+            } else {
+                STUCK_STEPS
+            };
             let moved = (pose.position() - since.position()).norm() >= MOVED_M
                 || crate::geometry::normalize_angle(pose.theta - since.theta).abs() >= TURNED_RAD;
-            if self.floor.noisy() && sd >= NOISY_COUNTS && count >= STUCK_STEPS && moved && self.failure.is_none() {
+            let noisy = self.floor.noisy() && sd >= NOISY_COUNTS;
+            if noisy && count >= needed && moved && self.failure.is_none() {
                 self.failure = Some(Failure::SensorStuck { sensor: i });
             }
         }
@@ -441,7 +485,6 @@ impl<B: Brain> Brain for FaultMonitored<B> {
         };
         let report = self.inner.step(&mut watched, dt_s)?;
         self.monitor.check();
-        if let Some(f) = self.monitor.failure { if std::env::var("FMDEBUG").is_ok() { eprintln!("DEBUG {f} step {} ticks {:?} cmd {:?}", self.monitor.step, self.monitor.ticks, self.monitor.command); } }
         match self.monitor.failure {
             Some(failure) => {
                 let _ = robot.set_wheel_drive_rates(0.0, 0.0);
