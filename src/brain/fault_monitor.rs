@@ -210,9 +210,10 @@ impl FaultMonitor {
                 above_floor_share: 0.5,
             })
             .collect();
+        let neighbours = super::guard::neighbouring_sensors(robot);
         FaultMonitor {
             beams,
-            neighbours: super::guard::neighbouring_sensors(robot),
+            neighbours,
             floor: ReadingFloor::new(&robot.sensors, expected_sd),
             odometry: Odometry::new(
                 setup.start,
@@ -508,5 +509,206 @@ impl<B: Brain> Brain for FaultMonitored<B> {
 
     fn annotations(&self, out: &mut Vec<Annotation>) {
         self.inner.annotations(out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brain::{AnyRobot, BrainSetup, Status};
+    use crate::hal::RobotDescription;
+
+    /// A brain that drives straight ahead, reading everything each step.
+    struct Ahead;
+    impl Brain for Ahead {
+        fn step(
+            &mut self,
+            robot: &mut BrainRobot<'_>,
+            _dt_s: f64,
+        ) -> Result<StepReport, BrainError> {
+            let mut r = [0; 9];
+            robot
+                .read_proximity_sensors(&mut r)
+                .map_err(BrainError::Hardware)?;
+            robot.read_wheel_encoders().map_err(BrainError::Hardware)?;
+            robot
+                .set_wheel_drive_rates(5.0, 5.0)
+                .map_err(BrainError::Hardware)?;
+            Ok(StepReport {
+                status: Status::Driving,
+                command: None,
+            })
+        }
+        fn state(&self) -> &'static str {
+            "AHEAD"
+        }
+        fn states(&self) -> &'static [StateInfo] {
+            &[]
+        }
+    }
+
+    /// A fake robot driving towards a wall across its path, `wall_m` from
+    /// its centre at the start along the wall's normal (`normal_rad` from
+    /// the robot's heading): readings from the wall's distance along each
+    /// beam; each step the wheels turn by `ticks_per_step` (or the
+    /// left encoder stops, if told). `dead` sensors read 18; `noise` adds a
+    /// deterministic wobble of about that many counts.
+    struct Fake {
+        robot: RobotDescription,
+        x_m: f64,
+        wall_m: f64,
+        normal_rad: f64,
+        ticks: [i64; 2],
+        dead: Vec<usize>,
+        left_encoder_stopped: bool,
+        noise: f64,
+        k: u64,
+        rates: [f64; 2],
+    }
+
+    impl Fake {
+        fn new(wall_m: f64) -> Self {
+            Fake {
+                robot: RobotDescription::khepera_iii(),
+                x_m: 0.0,
+                wall_m,
+                normal_rad: 0.0,
+                ticks: [0, 0],
+                dead: Vec::new(),
+                left_encoder_stopped: false,
+                noise: 0.0,
+                k: 0,
+                rates: [0.0; 2],
+            }
+        }
+    }
+
+    impl ErrorType for Fake {
+        type Error = core::convert::Infallible;
+    }
+    impl ProximitySensors for Fake {
+        fn read_proximity_sensors(&mut self, r: &mut [u32]) -> Result<(), Self::Error> {
+            let n = [self.normal_rad.cos(), self.normal_rad.sin()];
+            for (i, (s, r)) in self.robot.sensors.iter().zip(r.iter_mut()).enumerate() {
+                let cos = s.heading_rad.cos() * n[0] + s.heading_rad.sin() * n[1];
+                let ahead = self.wall_m - (self.x_m + s.x_m) * n[0] - s.y_m * n[1];
+                let d = (cos > 0.2).then(|| ahead / cos);
+                let d = d.filter(|&d| d > 0.0 && d < s.response.max_range_m());
+                self.k = self.k.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let wobble = ((self.k >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 3.4 * self.noise;
+                let clean = s.response.reading(d) as f64;
+                *r = if self.dead.contains(&i) {
+                    18
+                } else {
+                    (clean + wobble).round().clamp(18.0, 3960.0) as u32
+                };
+            }
+            Ok(())
+        }
+    }
+    impl WheelEncoders for Fake {
+        fn read_wheel_encoders(&mut self) -> Result<[i64; 2], Self::Error> {
+            Ok(self.ticks)
+        }
+    }
+    impl WheelDrive for Fake {
+        fn set_wheel_drive_rates(&mut self, l: f64, r: f64) -> Result<(), Self::Error> {
+            self.rates = [l, r];
+            // 1 cm a step when driven: the robot and its counts move on.
+            if l != 0.0 || r != 0.0 {
+                self.x_m += 0.01;
+                let per_cm = (0.01 / (2.0 * core::f64::consts::PI * self.robot.wheel_radius_m)
+                    * self.robot.ticks_per_revolution as f64) as i64;
+                if !self.left_encoder_stopped {
+                    self.ticks[0] += per_cm;
+                }
+                self.ticks[1] += per_cm;
+            }
+            Ok(())
+        }
+    }
+
+    /// Runs the monitored brain until it stops or `steps` pass; the step it
+    /// stopped on and why.
+    fn run(fake: Fake, steps: u32, kill_sensor_at: Option<(u32, usize)>) -> (Option<u32>, Option<Failure>, Fake) {
+        let robot = RobotDescription::khepera_iii();
+        let setup = BrainSetup {
+            robot: &robot,
+            start: Pose::default(),
+            goal: [1.0, 0.0],
+        };
+        let mut brain = FaultMonitored::new(Ahead, FaultMonitor::new(&setup, 1.0 / 60.0));
+        let mut hw = AnyRobot(fake);
+        for step in 0..steps {
+            if let Some((at, sensor)) = kill_sensor_at {
+                if step == at {
+                    hw.0.dead.push(sensor);
+                }
+            }
+            let res = brain.step(&mut hw, 0.05);
+            if let Err(e) = res {
+                assert!(matches!(e, BrainError::Fault(_)));
+                assert_eq!(hw.0.rates, [0.0, 0.0], "it stopped the wheels");
+                return (Some(step), brain.monitor().failure(), hw.0);
+            }
+        }
+        (None, brain.monitor().failure(), hw.0)
+    }
+
+    #[test]
+    fn a_healthy_robot_driving_at_a_wall_is_not_flagged() {
+        for noise in [0.0, 66.0] {
+            let mut fake = Fake::new(0.35);
+            fake.noise = noise;
+            let (stopped, failure, _) = run(fake, 24, None);
+            assert_eq!((stopped, failure), (None, None), "noise {noise}");
+        }
+    }
+
+    #[test]
+    fn a_sensor_that_dies_beside_a_wall_its_neighbour_traced_is_flagged_at_once() {
+        for noise in [0.0, 66.0] {
+            // A wall along the robot's left, 0.1 m from its centre line:
+            // sensor 2 (42°) traces it ahead of where sensor 1 (75°) looks,
+            // so sensor 1's beam crosses what sensor 2 saw a few steps before.
+            let mut fake = Fake::new(0.1);
+            fake.normal_rad = core::f64::consts::FRAC_PI_2;
+            fake.noise = noise;
+            let (stopped, failure, _) = run(fake, 40, Some((10, 1)));
+            assert_eq!(failure, Some(Failure::SensorBlind { sensor: 1 }), "noise {noise}");
+            let step = stopped.unwrap();
+            assert!((10..=10 + CONFIRM_STEPS + 1).contains(&step), "noise {noise}: {step}");
+        }
+    }
+
+    #[test]
+    fn a_stuck_sensor_under_noise_is_flagged_a_dead_one_in_open_space_too() {
+        // Open space: the wall out of range. Sensor 5 dies (reads 18).
+        let mut fake = Fake::new(5.0);
+        fake.noise = 66.0;
+        let (stopped, failure, _) = run(fake, 200, Some((20, 5)));
+        assert_eq!(failure, Some(Failure::SensorStuck { sensor: 5 }));
+        // Its run of floor readings may have begun a few steps before it died.
+        let step = stopped.unwrap();
+        assert!((20 + STUCK_AT_FLOOR_STEPS - 8..=20 + STUCK_AT_FLOOR_STEPS + 2).contains(&step), "{step}");
+        // Without noise, a sensor reading 18 in open space is no fault.
+        let (stopped, failure, _) = run(Fake::new(5.0), 200, Some((20, 5)));
+        assert_eq!((stopped, failure), (None, None));
+    }
+
+    #[test]
+    fn an_encoder_that_stops_while_its_wheel_turns_is_flagged() {
+        let mut fake = Fake::new(5.0);
+        fake.left_encoder_stopped = true;
+        let (stopped, failure, _) = run(fake, 20, None);
+        assert_eq!(failure, Some(Failure::EncoderStopped { wheel: 0 }));
+        assert!(stopped.unwrap() <= CONFIRM_STEPS + 1);
+    }
+
+    #[test]
+    fn floor_runs_needed_grow_as_a_sensor_reads_its_floor_more_often() {
+        assert_eq!(floor_run_needed(0.5), STUCK_AT_FLOOR_STEPS);
+        assert!(floor_run_needed(0.1) > 200);
+        assert_eq!(floor_run_needed(0.01), u32::MAX);
     }
 }

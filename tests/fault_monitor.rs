@@ -1,0 +1,52 @@
+//! The navigator's fault monitor end to end: a fault scheduled in a noise
+//! file stops the run with outcome `fault` soon after it happens, and the
+//! same runs without the fault (or without the monitor) do not.
+
+use assert_cmd::Command;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// `sobot run --brain navigator` on maps/maze.toml with extra arguments:
+/// the summary line.
+fn run_maze(extra: &[&str]) -> String {
+    let out = tempfile::tempdir().unwrap();
+    let assert = Command::cargo_bin("sobot")
+        .expect("the sobot binary is built")
+        .args(["run", "--map", &format!("{ROOT}/maps/maze.toml")])
+        .args(["--brain", "navigator", "--out"])
+        .arg(out.path())
+        .args(extra)
+        .assert()
+        .success();
+    String::from_utf8(assert.get_output().stdout.clone()).unwrap()
+}
+
+/// The simulated seconds of a summary line `NAME: OUTCOME after N steps (T s simulated)...`.
+fn seconds(summary: &str) -> f64 {
+    let open = summary.find('(').unwrap();
+    summary[open + 1..].split(' ').next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn an_encoder_that_stops_at_5_s_stops_the_run_with_a_fault() {
+    let file = format!("{ROOT}/maps/noise/encoder_left_stopped.toml");
+    let summary = run_maze(&["--noise", &file]);
+    assert!(summary.starts_with("maze: fault after"), "{summary}");
+    let t = seconds(&summary);
+    assert!((5.0..5.5).contains(&t), "{summary}");
+    // Without the monitor the brain drives on, blind to its own motion.
+    let summary = run_maze(&["--noise", &file, "--set", "monitor.enabled=0"]);
+    assert!(!summary.contains("fault"), "{summary}");
+}
+
+#[test]
+fn a_sensor_that_drops_out_under_noise_stops_the_run_with_a_fault() {
+    let file = format!("{ROOT}/maps/noise/realistic_dropout_sensor3.toml");
+    let summary = run_maze(&["--noise", &file]);
+    assert!(summary.starts_with("maze: fault after"), "{summary}");
+    let t = seconds(&summary);
+    assert!((5.0..8.0).contains(&t), "{summary}");
+    // The same noise without the fault reaches the goal.
+    let summary = run_maze(&["--noise", "realistic"]);
+    assert!(summary.starts_with("maze: goal after"), "{summary}");
+}
