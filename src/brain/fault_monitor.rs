@@ -24,8 +24,11 @@
 //!   or less above it. (The surface must cross the beam at more than
 //!   [`GRAZING_RAD`], so a beam running along a wall does not count.)
 //! - **A sensor is stuck**: under measurable noise (the readings' noise,
-//!   learned as by the navigator, at least [`NOISY_COUNTS`], and fewer than
-//!   60 % of successive quiet readings alike), the exact
+//!   learned as by the navigator, at least [`NOISY_COUNTS`], and readings
+//!   that *flicker*: of the times a sensor read its floor two steps
+//!   apart, at least [`FLICKER_SHARE`] had a reading above the floor in
+//!   between, which noise gives about half the time and a surface coming
+//!   into range almost never), the exact
 //!   same reading on [`STUCK_STEPS`] steps running, or at its floor on
 //!   [`floor_run_needed`] steps (at least [`STUCK_AT_FLOOR_STEPS`]; a live
 //!   sensor's readings are clamped at the floor, so they repeat there
@@ -94,6 +97,11 @@ pub const HIT_WIDTHS: f64 = 5.0;
 pub const MISS_WIDTHS: f64 = 2.0;
 /// A surface meets a beam at more than this angle for a miss to count (rad).
 pub const GRAZING_RAD: f64 = 0.35;
+/// Readings flicker (are noisy) when at least this share of floor readings
+/// two steps apart have one above the floor between them.
+pub const FLICKER_SHARE: f64 = 0.1;
+/// How fast the flicker share follows (per pair of floor readings).
+const FLICKER_RATE: f64 = 0.002;
 /// The noise (counts) above which an exact repeat is suspicious.
 pub const NOISY_COUNTS: f64 = 10.0;
 /// A wheel commanded at least this fast must count (rad/s).
@@ -153,12 +161,16 @@ struct Beam {
     range_m: f64,
     /// Its hit on the last step (odometry frame).
     last_hit: Option<Vector2<f64>>,
+    /// Its readings two steps and one step ago.
+    previous: [u32; 2],
     misses: u32,
     /// The reading repeated, for how many steps, from which pose, and the
     /// share of its quiet readings above its floor when the run began.
     repeated: (u32, u32, Pose, f64),
-    /// The share of its quiet readings above its floor (a moving average).
+    /// The share of its quiet readings above its floor (a moving average),
+    /// and how many it has seen.
     above_floor_share: f64,
+    quiet_readings: u64,
 }
 
 /// A surface seen: a segment in the odometry frame, and the step it was seen on.
@@ -185,6 +197,11 @@ pub struct FaultMonitor {
     /// The last wheel command (rad/s).
     command: [f64; 2],
     failure: Option<Failure>,
+    /// Among a sensor's readings at its floor two steps apart, the share
+    /// with a reading above the floor between them (noise flickers; a
+    /// surface coming into range stays), and how many it has seen.
+    flicker_share: f64,
+    flickers: u64,
     /// This step's readings, not yet checked.
     pending: Vec<u32>,
     has_pending: bool,
@@ -205,9 +222,11 @@ impl FaultMonitor {
                 response: s.response.clone(),
                 range_m: s.response.max_range_m(),
                 last_hit: None,
+                previous: [0; 2],
                 misses: 0,
-                repeated: (u32::MAX, 0, setup.start, 0.5),
-                above_floor_share: 0.5,
+                repeated: (u32::MAX, 0, setup.start, 0.0),
+                above_floor_share: 0.0,
+                quiet_readings: 0,
             })
             .collect();
         let neighbours = super::guard::neighbouring_sensors(robot);
@@ -227,6 +246,8 @@ impl FaultMonitor {
             still: [0; 2],
             command: [0.0; 2],
             failure: None,
+            flicker_share: 0.0,
+            flickers: 0,
             pending: Vec::new(),
             has_pending: false,
         }
@@ -288,8 +309,11 @@ impl FaultMonitor {
             let (lo, hi) = beam.response.reading_range();
             let at_floor = r <= lo || (r as f64) <= self.floor.floor(i) + 1.0;
             if reads_nothing || at_floor {
+                // A plain mean over its first quiet readings, a moving average after.
                 let above = if at_floor { 0.0 } else { 1.0 };
-                beam.above_floor_share += ABOVE_SHARE_RATE * (above - beam.above_floor_share);
+                beam.quiet_readings += 1;
+                let rate = (1.0 / beam.quiet_readings as f64).max(ABOVE_SHARE_RATE);
+                beam.above_floor_share += rate * (above - beam.above_floor_share);
             }
             beam.repeated = if r == value {
                 (value, count + 1, since, share)
@@ -306,7 +330,17 @@ impl FaultMonitor {
             };
             let moved = (pose.position() - since.position()).norm() >= MOVED_M
                 || crate::geometry::normalize_angle(pose.theta - since.theta).abs() >= TURNED_RAD;
-            let noisy = self.floor.noisy() && sd >= NOISY_COUNTS;
+            // Flicker: above the floor for one step between two at it.
+            let at_floor_now = (r as f64) <= self.floor.floor(i) + 1.0;
+            let [before, last] = beam.previous;
+            if self.step > 2 && at_floor_now && (before as f64) <= self.floor.floor(i) + 1.0 {
+                let flicker = if (last as f64) > self.floor.floor(i) + 1.0 { 1.0 } else { 0.0 };
+                self.flickers += 1;
+                let rate = (1.0 / self.flickers as f64).max(FLICKER_RATE);
+                self.flicker_share += rate * (flicker - self.flicker_share);
+            }
+            beam.previous = [last, r];
+            let noisy = self.flicker_share >= FLICKER_SHARE && sd >= NOISY_COUNTS;
             if noisy && count >= needed && moved && self.failure.is_none() {
                 self.failure = Some(Failure::SensorStuck { sensor: i });
             }
