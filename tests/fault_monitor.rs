@@ -24,7 +24,12 @@ fn run_maze(extra: &[&str]) -> String {
 /// The simulated seconds of a summary line `NAME: OUTCOME after N steps (T s simulated)...`.
 fn seconds(summary: &str) -> f64 {
     let open = summary.find('(').unwrap();
-    summary[open + 1..].split(' ').next().unwrap().parse().unwrap()
+    summary[open + 1..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
 }
 
 #[test]

@@ -47,8 +47,8 @@
 
 use super::reading_floor::ReadingFloor;
 use super::{
-    Annotation, Brain, BrainError, BrainHardware, BrainRobot, BrainSetup, HardwareError,
-    StateInfo, StepReport,
+    Annotation, Brain, BrainError, BrainHardware, BrainRobot, BrainSetup, HardwareError, StateInfo,
+    StepReport,
 };
 use crate::geometry::Pose;
 use crate::hal::{
@@ -294,7 +294,8 @@ impl FaultMonitor {
         // Misses against what was seen before this step.
         for (i, (&r, beam)) in readings.iter().zip(self.beams.iter_mut()).enumerate() {
             let reads_nothing = self.floor.widths_above_floor(i, r) <= MISS_WIDTHS;
-            let missed = reads_nothing && surface_in_beam(&self.surfaces, beam, &pose, &self.floor, i);
+            let missed =
+                reads_nothing && surface_in_beam(&self.surfaces, beam, &pose, &self.floor, i);
             beam.misses = if missed { beam.misses + 1 } else { 0 };
             if beam.misses >= CONFIRM_STEPS && self.failure.is_none() {
                 self.failure = Some(Failure::SensorBlind { sensor: i });
@@ -334,7 +335,11 @@ impl FaultMonitor {
             let at_floor_now = (r as f64) <= self.floor.floor(i) + 1.0;
             let [before, last] = beam.previous;
             if self.step > 2 && at_floor_now && (before as f64) <= self.floor.floor(i) + 1.0 {
-                let flicker = if (last as f64) > self.floor.floor(i) + 1.0 { 1.0 } else { 0.0 };
+                let flicker = if (last as f64) > self.floor.floor(i) + 1.0 {
+                    1.0
+                } else {
+                    0.0
+                };
                 self.flickers += 1;
                 let rate = (1.0 / self.flickers as f64).max(FLICKER_RATE);
                 self.flicker_share += rate * (flicker - self.flicker_share);
@@ -351,7 +356,11 @@ impl FaultMonitor {
             let now = hit.map(world);
             if let (Some(a), Some(b)) = (beam.last_hit, now) {
                 if (a - b).norm() < SURFACE_GAP_M {
-                    self.surfaces.push_back(Surface { a, b, step: self.step });
+                    self.surfaces.push_back(Surface {
+                        a,
+                        b,
+                        step: self.step,
+                    });
                 }
             }
             beam.last_hit = now;
@@ -360,7 +369,11 @@ impl FaultMonitor {
             if let (Some(a), Some(b)) = (hits[i], hits[j]) {
                 if (a - b).norm() < SURFACE_GAP_M {
                     let (a, b) = (world(a), world(b));
-                    self.surfaces.push_back(Surface { a, b, step: self.step });
+                    self.surfaces.push_back(Surface {
+                        a,
+                        b,
+                        step: self.step,
+                    });
                 }
             }
         }
@@ -628,7 +641,10 @@ mod tests {
                 let ahead = self.wall_m - (self.x_m + s.x_m) * n[0] - s.y_m * n[1];
                 let d = (cos > 0.2).then(|| ahead / cos);
                 let d = d.filter(|&d| d > 0.0 && d < s.response.max_range_m());
-                self.k = self.k.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                self.k = self
+                    .k
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 let wobble = ((self.k >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 3.4 * self.noise;
                 let clean = s.response.reading(d) as f64;
                 *r = if self.dead.contains(&i) {
@@ -664,7 +680,11 @@ mod tests {
 
     /// Runs the monitored brain until it stops or `steps` pass; the step it
     /// stopped on and why.
-    fn run(fake: Fake, steps: u32, kill_sensor_at: Option<(u32, usize)>) -> (Option<u32>, Option<Failure>, Fake) {
+    fn run(
+        fake: Fake,
+        steps: u32,
+        kill_sensor_at: Option<(u32, usize)>,
+    ) -> (Option<u32>, Option<Failure>, Fake) {
         let robot = RobotDescription::khepera_iii();
         let setup = BrainSetup {
             robot: &robot,
@@ -709,9 +729,16 @@ mod tests {
             fake.normal_rad = core::f64::consts::FRAC_PI_2;
             fake.noise = noise;
             let (stopped, failure, _) = run(fake, 40, Some((10, 1)));
-            assert_eq!(failure, Some(Failure::SensorBlind { sensor: 1 }), "noise {noise}");
+            assert_eq!(
+                failure,
+                Some(Failure::SensorBlind { sensor: 1 }),
+                "noise {noise}"
+            );
             let step = stopped.unwrap();
-            assert!((10..=10 + CONFIRM_STEPS + 1).contains(&step), "noise {noise}: {step}");
+            assert!(
+                (10..=10 + CONFIRM_STEPS + 1).contains(&step),
+                "noise {noise}: {step}"
+            );
         }
     }
 
@@ -724,7 +751,10 @@ mod tests {
         assert_eq!(failure, Some(Failure::SensorStuck { sensor: 5 }));
         // Its run of floor readings may have begun a few steps before it died.
         let step = stopped.unwrap();
-        assert!((20 + STUCK_AT_FLOOR_STEPS - 8..=20 + STUCK_AT_FLOOR_STEPS + 2).contains(&step), "{step}");
+        assert!(
+            (20 + STUCK_AT_FLOOR_STEPS - 8..=20 + STUCK_AT_FLOOR_STEPS + 2).contains(&step),
+            "{step}"
+        );
         // Without noise, a sensor reading 18 in open space is no fault.
         let (stopped, failure, _) = run(Fake::new(5.0), 200, Some((20, 5)));
         assert_eq!((stopped, failure), (None, None));

@@ -43,9 +43,9 @@ pub(crate) mod reading_floor;
 
 pub use annotation::{Annotation, Frame, Importance, Shape, Style};
 pub use classic::{Classic, ClassicBrain};
+pub use fault_monitor::{Failure, FaultMonitor, FaultMonitored};
 #[cfg(feature = "sim")]
 pub use file::{apply_setting, brain_file_text, load_brain_file, parse_brain, BrainFileError};
-pub use fault_monitor::{FaultMonitor, FaultMonitored, Failure};
 pub use guard::{ClearanceGuard, GuardSettings, Guarded, Intervention};
 pub use params::{BrainConfig, BrainKind, ParamError, ParamSpec};
 

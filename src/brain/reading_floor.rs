@@ -213,7 +213,9 @@ mod tests {
     }
 
     fn noisy(rng: &mut Lcg, sd: f64, offset: f64) -> u32 {
-        (18.0 + offset + sd * rng.gauss()).round().clamp(18.0, 3960.0) as u32
+        (18.0 + offset + sd * rng.gauss())
+            .round()
+            .clamp(18.0, 3960.0) as u32
     }
 
     #[test]

@@ -9,6 +9,7 @@ use super::manoeuvre::Manoeuvre;
 use super::mapping::{Mapper, MAX_REACH_M};
 use super::path::Plan;
 use super::planner::{CostTable, Planner, Query};
+use super::sensing::IrInterpretation;
 use super::termination::{GiveUp, Progress, Watchdog};
 use crate::brain::{
     Annotation, Brain, BrainError, BrainRobot, BrainSetup, ClearanceGuard, Frame, GuardSettings,
@@ -16,7 +17,6 @@ use crate::brain::{
 };
 use crate::controllers::{Command, Perception};
 use crate::geometry::Pose;
-use super::sensing::IrInterpretation;
 use crate::supervisor::perceive::{self, Decoders};
 use crate::supervisor::Odometry;
 use nalgebra::Vector2;

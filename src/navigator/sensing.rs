@@ -89,7 +89,10 @@ impl IrInterpretation {
     /// Whether `r` lies between sensor `i`'s floor and ceiling (an
     /// implausible reading is left for the decoder to report).
     fn plausible(&self, i: usize, r: u32) -> bool {
-        let (lo, hi) = (self.nothing[i].min(self.ceiling[i]), self.ceiling[i].max(self.nothing[i]));
+        let (lo, hi) = (
+            self.nothing[i].min(self.ceiling[i]),
+            self.ceiling[i].max(self.nothing[i]),
+        );
         (lo..=hi).contains(&r)
     }
 
@@ -130,7 +133,10 @@ mod tests {
         let mut r = [18, 18, weak, clear, 40, 18, 18, 18, 18];
         s.interpret(&mut r);
         assert_eq!(r[2], 18, "a weak reading alone is nothing");
-        assert_eq!(r[3], clear, "a clear one is an obstacle (read nearer once noise is measured)");
+        assert_eq!(
+            r[3], clear,
+            "a clear one is an obstacle (read nearer once noise is measured)"
+        );
         assert_eq!(r[4], 18, "noise at the floor is nothing");
         let mut r = [18, 18, weak, clear, 40, 18, 18, 18, 18];
         s.interpret(&mut r);
