@@ -202,6 +202,8 @@ pub struct FaultMonitor {
     /// surface coming into range stays), and how many it has seen.
     flicker_share: f64,
     flickers: u64,
+    /// Scratch: this step's hits (robot frame).
+    hits: Vec<Option<Vector2<f64>>>,
     /// This step's readings, not yet checked.
     pending: Vec<u32>,
     has_pending: bool,
@@ -248,6 +250,7 @@ impl FaultMonitor {
             failure: None,
             flicker_share: 0.0,
             flickers: 0,
+            hits: Vec::new(),
             pending: Vec::new(),
             has_pending: false,
         }
@@ -283,7 +286,8 @@ impl FaultMonitor {
         let pose = self.odometry.pose;
         let sd = self.floor.noise_sd();
         // This step's hits, robot frame.
-        let mut hits: Vec<Option<Vector2<f64>>> = Vec::with_capacity(self.beams.len());
+        let mut hits = core::mem::take(&mut self.hits);
+        hits.clear();
         for (i, (&r, beam)) in readings.iter().zip(&self.beams).enumerate() {
             let d = beam.response.distance(r);
             let hit = (self.floor.widths_above_floor(i, r) >= HIT_WIDTHS
@@ -384,6 +388,7 @@ impl FaultMonitor {
         {
             self.surfaces.pop_front();
         }
+        self.hits = hits;
     }
 
     /// Folds in the encoder counts.
