@@ -44,8 +44,9 @@ pub(crate) struct TuneArgs {
     #[arg(long, value_name = "FRACTION", default_value_t = 0.2)]
     pub(crate) step: f64,
     /// What to maximise: balanced (goal rate − 4 × collision rate − 0.1 ×
-    /// mean time to goal / time limit), goal, or safe (goal rate − 10 ×
-    /// collision rate).
+    /// mean time to goal / time limit), goal, safe (goal rate − 10 ×
+    /// collision rate), or your own weights: collision=W,time=T (goal rate
+    /// − W × collision rate − T × mean time to goal / time limit).
     #[arg(long, value_name = "NAME", default_value = "balanced")]
     pub(crate) objective: String,
     /// The tuned brain file; tune.csv and tune.png go beside it.
@@ -64,13 +65,9 @@ pub(crate) struct TuneArgs {
 pub(crate) fn tune(args: &TuneArgs) -> Result<()> {
     use sobot::tune::{Objective, TuneOptions};
     let start = args.brain.config()?;
-    let Some(objective) = Objective::named(&args.objective) else {
-        let names: Vec<&str> = Objective::ALL.iter().map(|o| o.name()).collect();
-        bail!(
-            "--objective {}: not an objective ({})",
-            args.objective,
-            names.join(", ")
-        );
+    let objective = match Objective::parse(&args.objective) {
+        Ok(o) => o,
+        Err(why) => bail!("--objective {}: {why}", args.objective),
     };
     if args.out.is_dir() {
         bail!(
@@ -142,7 +139,7 @@ pub(crate) fn tune(args: &TuneArgs) -> Result<()> {
             "Tuned by `sobot tune` ({} evaluations, seed {}, objective {}) over {}.",
             report.evaluations.len(),
             args.seed,
-            objective.name(),
+            objective,
             report.keys.join(", ")
         ),
         format!(
