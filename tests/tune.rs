@@ -86,6 +86,14 @@ fn bad_requests_are_refused() {
             "--objective fast: not an objective",
         ),
         (
+            vec!["--objective", "collision=-1"],
+            "--objective collision=-1: `collision=-1`: the weight must be a number, at least 0",
+        ),
+        (
+            vec!["--population", "1"],
+            "--population: 1 cannot rank candidates",
+        ),
+        (
             vec!["--validate-seeds", "2..4"],
             "map `random_0002` is both a training and a validation map",
         ),

@@ -50,6 +50,10 @@ pub struct TuneOptions {
     /// (CMA-ES's initial sigma on the scaled parameters; 0.2 by default):
     /// smaller looks closer round the starting brain.
     pub step: f64,
+    /// Candidates per generation (0 for CMA-ES's usual `4 + ⌊3 ln n⌋` for
+    /// `n` parameters): more sees through the maps' noise better, in fewer
+    /// generations.
+    pub population: usize,
     /// What to maximise.
     pub objective: Objective,
     /// Step and time limit of every run.
@@ -138,7 +142,7 @@ fn chosen_keys(options: &TuneOptions) -> Result<Vec<&'static str>, TuneError> {
 }
 
 /// The population CMA-ES uses for `n` parameters (its usual default).
-fn population(n: usize) -> usize {
+fn default_population(n: usize) -> usize {
     4 + (3.0 * (n as f64).ln()).floor() as usize
 }
 
@@ -169,6 +173,11 @@ pub fn tune(
             "--step: {} is not a fraction of a range (above 0, at most 1)",
             options.step
         )));
+    }
+    if options.population == 1 {
+        return Err(TuneError::Usage(
+            "--population: 1 cannot rank candidates; give at least 2 (or 0 for the usual)".into(),
+        ));
     }
     let keys = chosen_keys(options)?;
     let specs: Vec<_> = keys
@@ -222,7 +231,10 @@ pub fn tune(
             (v - p.min) / (p.max - p.min)
         })
         .collect();
-    let lambda = population(keys.len());
+    let lambda = match options.population {
+        0 => default_population(keys.len()),
+        n => n,
+    };
     let mut evaluations: Vec<Evaluation> = Vec::new();
     let mut failure: Option<TuneError> = None;
     let resumed = earlier.len();

@@ -138,11 +138,7 @@ impl Objective {
             };
             *weight = match value.trim().parse::<f64>() {
                 Ok(w) if w.is_finite() && w >= 0.0 => w,
-                _ => {
-                    return Err(format!(
-                        "`{part}`: the weight must be a number, at least 0"
-                    ))
-                }
+                _ => return Err(format!("`{part}`: the weight must be a number, at least 0")),
             };
         }
         Ok(o)
@@ -226,7 +222,14 @@ mod tests {
         assert_eq!((o.collision_weight, o.time_weight), (2.0, 0.0));
         assert_eq!(o.to_string(), "collision=2,time=0");
         assert_eq!(Objective::SAFE.to_string(), "safe");
-        for bad in ["fast", "collision=-1", "collision=x", "speed=1", "collision=1,time", "time=inf"] {
+        for bad in [
+            "fast",
+            "collision=-1",
+            "collision=x",
+            "speed=1",
+            "collision=1,time",
+            "time=inf",
+        ] {
             assert!(Objective::parse(bad).is_err(), "{bad}");
         }
     }

@@ -43,6 +43,10 @@ pub(crate) struct TuneArgs {
     /// (between 0 and 1; smaller searches closer round the starting values).
     #[arg(long, value_name = "FRACTION", default_value_t = 0.2)]
     pub(crate) step: f64,
+    /// Candidates per generation (0: CMA-ES's usual 4 + 3 ln n for n
+    /// parameters, 11 for the classic's 14).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub(crate) population: usize,
     /// What to maximise: balanced (goal rate − 4 × collision rate − 0.1 ×
     /// mean time to goal / time limit), goal, safe (goal rate − 10 ×
     /// collision rate), or your own weights: collision=W,time=T (goal rate
@@ -100,6 +104,7 @@ pub(crate) fn tune(args: &TuneArgs) -> Result<()> {
         budget: args.budget,
         seed: args.seed,
         step: args.step,
+        population: args.population,
         objective,
         run: RunOptions {
             max_time_s: args.limits.max_time,
