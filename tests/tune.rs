@@ -57,6 +57,31 @@ fn the_same_seed_gives_the_same_brain_on_any_thread_count() {
 }
 
 #[test]
+fn the_population_sets_the_generations_and_an_objective_may_be_weights() {
+    let tmp = tempfile::tempdir().unwrap();
+    tune(
+        tmp.path(),
+        &[
+            "--budget",
+            "6",
+            "--population",
+            "3",
+            "--objective",
+            "collision=1,time=0.5",
+        ],
+    );
+    let log = read(tmp.path(), "tune.csv");
+    let generations: Vec<&str> = log
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap())
+        .collect();
+    assert_eq!(generations, ["0", "0", "0", "1", "1", "1"], "{log}");
+    let tuned = read(tmp.path(), "tuned.toml");
+    assert!(tuned.contains("objective collision=1,time=0.5)"), "{tuned}");
+}
+
+#[test]
 fn a_resumed_search_ends_where_an_unbroken_one_does() {
     let tmp = tempfile::tempdir().unwrap();
     let (whole, broken) = (tmp.path().join("whole"), tmp.path().join("broken"));
