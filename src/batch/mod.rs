@@ -22,6 +22,8 @@ mod summary;
 pub use jobs::{jobs_in_dir, seed_map_name, Job, MapSet, MapSource};
 pub use merge::{merge, MergeReport};
 pub use provenance::{provenance_path, MapSetRecord, Provenance, RobotRecord, ShardRecord};
+#[cfg(test)]
+pub(crate) use results::test_row;
 pub use results::{
     for_each_result, read_results, Columns, OracleCells, Recovered, ResultRow, ResultsHeader,
     ORACLE_COLUMNS, RESULTS_HEADER, RESULTS_HEADER_WITH_ODOMETRY,

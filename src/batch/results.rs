@@ -140,6 +140,25 @@ pub struct ResultRow {
     pub oracle: Option<OracleCells>,
 }
 
+/// A plain row for tests: `outcome` after `sim_time_s` at 20 steps a
+/// second, 1 m driven, 0.1 m of clearance, ending on the goal, no noise
+/// or oracle columns; a test changes the fields it is about with
+/// `ResultRow { field: value, ..test_row(..) }`.
+#[cfg(test)]
+pub(crate) fn test_row(map: &str, outcome: Outcome, sim_time_s: f64) -> ResultRow {
+    ResultRow {
+        map: map.into(),
+        outcome,
+        steps: (sim_time_s * 20.0) as u64,
+        sim_time_s,
+        path_length_m: 1.0,
+        min_clearance_m: 0.1,
+        final_distance_to_goal_m: 0.0,
+        final_odometry_error_m: None,
+        oracle: None,
+    }
+}
+
 impl ResultRow {
     /// The row for a finished run of the map called `map`.
     pub fn new(map: &str, r: &RunResult) -> Self {

@@ -261,19 +261,16 @@ pub(crate) fn write_one_row_per_name(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::batch::test_row;
     use crate::sim::Outcome;
 
     fn row(map: &str, steps: u64) -> ResultRow {
         ResultRow {
-            map: map.into(),
-            outcome: Outcome::Goal,
             steps,
-            sim_time_s: steps as f64 * 0.05,
             path_length_m: 0.1 + 0.2,
             min_clearance_m: f64::INFINITY,
             final_distance_to_goal_m: 1.0 / 3.0,
-            final_odometry_error_m: None,
-            oracle: None,
+            ..test_row(map, Outcome::Goal, steps as f64 * 0.05)
         }
     }
 

@@ -388,6 +388,7 @@ fn percentile(sorted: &[f64], q: f64) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::batch::test_row;
 
     #[test]
     fn nearest_rank_percentiles() {
@@ -404,20 +405,13 @@ mod tests {
         let rows: Vec<ResultRow> = times
             .iter()
             .enumerate()
-            .map(|(i, &t)| ResultRow {
-                map: format!("m{i}"),
-                outcome: if i == 4 {
+            .map(|(i, &t)| {
+                let outcome = if i == 4 {
                     Outcome::Timeout
                 } else {
                     Outcome::Goal
-                },
-                steps: (t * 20.0) as u64,
-                sim_time_s: t,
-                path_length_m: 1.0,
-                min_clearance_m: 0.1,
-                final_distance_to_goal_m: 0.0,
-                final_odometry_error_m: None,
-                oracle: None,
+                };
+                test_row(&format!("m{i}"), outcome, t)
             })
             .collect();
         let mut goal_times: Vec<f64> = rows

@@ -478,18 +478,12 @@ fn seed_of(name: &str) -> Option<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::batch::test_row;
 
     fn row(map: &str, outcome: Outcome, time: f64, path: f64) -> ResultRow {
         ResultRow {
-            map: map.into(),
-            outcome,
-            steps: (time * 20.0) as u64,
-            sim_time_s: time,
             path_length_m: path,
-            min_clearance_m: 0.1,
-            final_distance_to_goal_m: 0.0,
-            final_odometry_error_m: None,
-            oracle: None,
+            ..test_row(map, outcome, time)
         }
     }
 

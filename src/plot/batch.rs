@@ -185,20 +185,7 @@ fn goals_chart(rows: &[ResultRow], goals: &[(String, Vec<[f64; 2]>)]) -> Scatter
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn row(map: &str, outcome: Outcome, t: f64) -> ResultRow {
-        ResultRow {
-            map: map.into(),
-            outcome,
-            steps: (t / 0.05) as u64,
-            sim_time_s: t,
-            path_length_m: 1.0,
-            min_clearance_m: 0.1,
-            final_distance_to_goal_m: 0.0,
-            final_odometry_error_m: None,
-            oracle: None,
-        }
-    }
+    use crate::batch::test_row as row;
 
     #[test]
     fn every_robot_of_a_map_gets_a_dot() {
