@@ -42,8 +42,10 @@ fn allocations_during(f: impl FnOnce()) -> u64 {
     ALLOCATIONS.with(Cell::get) - before
 }
 
-#[test]
-fn world_steps_and_control_loops_do_not_allocate() {
+/// The classic on seed_0000, after 100 warm-up steps (scratch buffers
+/// reach their working size): heap allocations in the next 1000 steps,
+/// which the run must still be taking.
+fn allocations_in_1000_classic_steps(noise: Option<sobot::noise::NoiseConfig>) -> u64 {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/seed_0000.toml");
     let map = Map::load(path).unwrap();
     let mut sim = Simulation::new(
@@ -52,17 +54,24 @@ fn world_steps_and_control_loops_do_not_allocate() {
         RunOptions::default(),
     )
     .unwrap();
-    // Warm up: scratch buffers reach their working size.
+    if let Some(noise) = noise {
+        sim = sim.with_noise(&noise).unwrap();
+    }
     for _ in 0..100 {
         sim.step();
     }
-    // Seed_0000 takes 1461 steps: these 1000 cover wall following,
-    // avoidance and both slides.
-    let n = allocations_during(|| {
+    allocations_during(|| {
         for _ in 0..1000 {
             assert!(sim.step().is_none(), "the run should still be going");
         }
-    });
+    })
+}
+
+#[test]
+fn world_steps_and_control_loops_do_not_allocate() {
+    // Seed_0000 takes 1461 steps: these 1000 cover wall following,
+    // avoidance and both slides.
+    let n = allocations_in_1000_classic_steps(None);
     assert_eq!(n, 0, "{n} heap allocations in 1000 steps");
 }
 
@@ -112,24 +121,7 @@ fn the_navigator_allocates_only_while_its_scratch_grows() {
 
 #[test]
 fn steps_with_realistic_noise_do_not_allocate_either() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/seed_0000.toml");
-    let map = Map::load(path).unwrap();
-    let mut sim = Simulation::new(
-        &map,
-        &RobotDescription::khepera_iii(),
-        RunOptions::default(),
-    )
-    .unwrap()
-    .with_noise(&sobot::noise::NoiseConfig::realistic())
-    .unwrap();
-    for _ in 0..100 {
-        sim.step();
-    }
     // With noise the classic times out on seed_0000 (2400 steps).
-    let n = allocations_during(|| {
-        for _ in 0..1000 {
-            assert!(sim.step().is_none(), "the run should still be going");
-        }
-    });
+    let n = allocations_in_1000_classic_steps(Some(sobot::noise::NoiseConfig::realistic()));
     assert_eq!(n, 0, "{n} heap allocations in 1000 noisy steps");
 }
