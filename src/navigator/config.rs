@@ -204,7 +204,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.stall_s,
     },
     Param {
-        spec: spec("sense.ir_trust_m", 0.2, 0.03, 1.0, "m", true, "An infrared reading farther than this counts as nothing (0.2 m, the default, is the Khepera III's whole range): under noise, near the floor of a sensor's range, per-sensor offsets make up obstacles that are not there; 0.1 m keeps the navigator going under the realistic noise profile."),
+        spec: spec("sense.ir_trust_m", 0.2, 0.03, 1.0, "m", true, "An infrared reading farther than this counts as nothing (0.2 m, the default, is the Khepera III's whole range); a shorter trust ignores the faint far readings, where noise matters most."),
         field: |s| &mut s.ir_trust_m,
     },
     Param {
