@@ -14,7 +14,12 @@
 //! about what a surface between two mapped points a cell apart can lie
 //! nearer than the points themselves, so it stands for the distance to
 //! the surfaces the points were seen on. The body is sampled at its
-//! corners and along its edges, every 2 cm.
+//! corners and along its edges, every 5 mm or less; a point may lie
+//! nearer an edge than to the samples at its ends, by at most half their
+//! spacing, so that half spacing is taken off every sample's bound. (It
+//! was not, with samples 2 cm apart, and a mapped obstacle corner could
+//! slip in between two samples to the body's edge: Khepera IV random
+//! maps 394 and 396.)
 //!
 //! As with the guard, a command is scaled down as a whole until it keeps
 //! the stop distance (or, where the body is already nearer, gets no
@@ -37,7 +42,7 @@ const SAMPLES: usize = 4;
 /// Khepera III's top speed and turn rate, with room to spare (m).
 const MAX_SWEEP_M: f64 = 0.06;
 /// The most space between two sampled points of the body's outline (m).
-const SPACING_M: f64 = 0.02;
+const SPACING_M: f64 = 0.005;
 /// How much, in cells, the bound of a point already nearer than the stop
 /// distance may fall over the horizon.
 const JITTER_CELLS: f64 = 0.25;
@@ -47,6 +52,10 @@ const JITTER_CELLS: f64 = 0.25;
 pub(crate) struct BodyCheck {
     /// Points of the outline (robot frame, m).
     outline: Vec<Vector2<f64>>,
+    /// Half the largest space between two neighbouring outline points
+    /// (m): a mapped point can be this much nearer the outline's edge
+    /// than to the nearest of its sampled points.
+    gap_m: f64,
     reach_m: f64,
     horizon_s: f64,
     stop_m: f64,
@@ -61,6 +70,7 @@ impl BodyCheck {
     /// The check for `robot`'s body, keeping `stop_m`.
     pub fn new(robot: &RobotDescription, stop_m: f64) -> Self {
         let mut outline = Vec::new();
+        let mut gap_m: f64 = 0.0;
         let n = robot.body.len();
         for i in 0..n {
             let (a, b) = (
@@ -68,6 +78,7 @@ impl BodyCheck {
                 Vector2::from(robot.body[(i + 1) % n]),
             );
             let pieces = ((b - a).norm() / SPACING_M).ceil().max(1.0) as usize;
+            gap_m = gap_m.max(0.5 * (b - a).norm() / pieces as f64);
             for k in 0..pieces {
                 outline.push(a + (b - a) * (k as f64 / pieces as f64));
             }
@@ -75,6 +86,7 @@ impl BodyCheck {
         BodyCheck {
             now: vec![0.0; outline.len()],
             outline,
+            gap_m,
             reach_m: robot.body_radius_m(),
             horizon_s: HORIZON_S,
             stop_m,
@@ -113,7 +125,7 @@ impl BodyCheck {
         let (s, c) = pose.theta.sin_cos();
         for (now, q) in self.now.iter_mut().zip(&self.outline) {
             let p = pose.position() + Vector2::new(c * q.x - s * q.y, s * q.x + c * q.y);
-            *now = Self::bound(grid, p);
+            *now = Self::bound(grid, p) - self.gap_m;
         }
     }
 
@@ -150,7 +162,7 @@ impl BodyCheck {
                 } else {
                     now - JITTER_CELLS * grid.cell_m
                 };
-                least = least.min(Self::bound(grid, p) - need);
+                least = least.min(Self::bound(grid, p) - self.gap_m - need);
             }
         }
         least

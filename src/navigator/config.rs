@@ -119,7 +119,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.prefer_clearance_m,
     },
     Param {
-        spec: spec("plan.tight_penalty", 4.0, 0.0, 50.0, "1", true, "The extra cost, in steps, of a cell in a squeeze (a passage narrower than the planning radius allows), rising to twice that at the squeeze radius: a short squeeze is taken rather than a long detour."),
+        spec: spec("plan.tight_penalty", 12.0, 0.0, 50.0, "1", true, "The extra cost, in steps, of a cell in a squeeze (a passage narrower than the planning radius allows), rising to twice that at the squeeze radius: a short squeeze is taken rather than a long detour."),
         field: |s| &mut s.tight_penalty,
     },
     Param {
@@ -179,7 +179,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.guard_horizon_s,
     },
     Param {
-        spec: spec("guard.map_stop_m", 0.004, 0.0, 0.05, "m", true, "The navigator's own commands keep the body this far, over the guard's horizon, from the obstacle points its map remembers (which the sensors may no longer see), by a bound that errs low by up to half a cell diagonal."),
+        spec: spec("guard.map_stop_m", 0.002, 0.0, 0.05, "m", true, "The navigator's own commands keep the body this far, over the guard's horizon, from the obstacle points its map remembers (which the sensors may no longer see), by a bound that errs low by up to half a cell diagonal."),
         field: |s| &mut s.map_stop_m,
     },
     Param {
