@@ -308,4 +308,34 @@ mod tests {
         c.prepare(&grid, &Pose::new(0.0, 1.0, 0.0));
         assert_eq!(c.margin(&grid, along), f64::INFINITY);
     }
+
+    #[test]
+    fn every_point_of_the_outline_is_within_the_gap_of_a_sample() {
+        // What taking `gap_m` off each sample's bound rests on: a mapped
+        // point can come no nearer the outline's edge than to some sample
+        // less the gap.
+        for robot in [
+            RobotDescription::khepera_iii(),
+            RobotDescription::khepera_iv(),
+        ] {
+            let c = BodyCheck::new(&robot, 0.004);
+            assert!(c.gap_m > 0.0 && c.gap_m <= 0.5 * SPACING_M + 1e-12);
+            let n = robot.body.len();
+            for i in 0..n {
+                let (a, b) = (
+                    Vector2::from(robot.body[i]),
+                    Vector2::from(robot.body[(i + 1) % n]),
+                );
+                for k in 0..=100 {
+                    let q = a + (b - a) * (k as f64 / 100.0);
+                    let nearest = c
+                        .outline
+                        .iter()
+                        .map(|s| (s - q).norm())
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(nearest <= c.gap_m + 1e-12, "{}: {nearest}", robot.name);
+                }
+            }
+        }
+    }
 }
