@@ -50,9 +50,12 @@ const SAME_SHARE_RATE: f64 = 0.002;
 /// pairs repeat exactly.
 pub(crate) const NOISY_BELOW_SAME_SHARE: f64 = 0.6;
 
-/// The noise counts as measured after this many quiet pairs (two steps
-/// of nine sensors).
-pub(crate) const MEASURED_PAIRS: u64 = 18;
+/// The trackers' steps are the estimate over this (a quarter count at
+/// least): small enough that neither wanders far from what it tracks.
+/// With a sixteenth, the noise estimate dipped to a third of the truth
+/// at times and floors strayed by half a noise width, and phantom
+/// obstacles got through about once a minute in open space.
+const STEP_DIVISOR: f64 = 256.0;
 
 /// The quiet band's height above the floor, in noise widths.
 const QUIET_BAND_WIDTHS: f64 = 4.0;
@@ -107,7 +110,7 @@ impl ReadingFloor {
     pub fn observe(&mut self, readings: &[u32]) {
         let sd = self.spread();
         let band = QUIET_BAND_WIDTHS * sd.max(self.declared);
-        let floor_step = (sd / 16.0).max(0.25);
+        let floor_step = (sd / STEP_DIVISOR).max(0.25);
         for (i, &r) in readings.iter().enumerate().take(self.floor.len()) {
             let r_f = r as f64;
             let quiet = |floor: f64, x: f64| x <= floor + band;
@@ -128,16 +131,16 @@ impl ReadingFloor {
     }
 
     /// A frugal streaming 3rd quartile: up by 3 steps when above, down by
-    /// one when below; the step a sixteenth of the estimate (a quarter
-    /// count at least), so it follows any scale of noise in a few dozen
-    /// readings.
+    /// one when below; the step a [`STEP_DIVISOR`]th of the estimate (a
+    /// quarter count at least), so it follows any scale of noise within a
+    /// few hundred readings without wandering far from it.
     fn track_difference(&mut self, d: f64) {
         let same = if d == 0.0 { 1.0 } else { 0.0 };
         // A plain mean over the first pairs, a moving average after.
         self.pairs += 1;
         let rate = (1.0 / self.pairs as f64).max(SAME_SHARE_RATE);
         self.same_share += rate * (same - self.same_share);
-        let step = (self.diff_q75 / 16.0).max(0.25);
+        let step = (self.diff_q75 / STEP_DIVISOR).max(0.25);
         if d > self.diff_q75 {
             self.diff_q75 += 3.0 * step;
         } else if d < self.diff_q75 {
@@ -152,16 +155,6 @@ impl ReadingFloor {
     pub fn noise_sd(&self) -> f64 {
         if self.noisy() {
             self.spread()
-        } else {
-            0.0
-        }
-    }
-
-    /// The noise measured so far (counts): 0 until [`MEASURED_PAIRS`]
-    /// pairs have been seen, or while the readings are not noisy.
-    pub fn measured_noise_sd(&self) -> f64 {
-        if self.pairs >= MEASURED_PAIRS {
-            self.noise_sd()
         } else {
             0.0
         }
@@ -251,7 +244,7 @@ mod tests {
             // A quartile of clamped differences, pooled over sensors with
             // different offsets, gives the width only roughly.
             assert!(est > 0.5 * sd && est < 1.3 * sd, "{sd}: {est}");
-            // The floors wander by a few steps of a sixteenth of the noise.
+            // The floors wander by a few steps of their tracker.
             assert!((f.floor(0) - 78.0).abs() < 0.5 * sd, "{sd}: {}", f.floor(0));
             assert!(f.floor(1) < 18.0 + 0.5 * sd, "{sd}: {}", f.floor(1));
         }

@@ -15,6 +15,13 @@
 //!   on the step before (an obstacle stays in the beam; independent noise
 //!   does so about twice in a million pairs).
 //!
+//! An obstacle's reading is then taken as it is, not shifted nearer: the
+//! map keeps every point a beam put on a surface and plans on the
+//! nearest, so among the many noisy readings of one surface the nearest
+//! already errs on the near side; moving every one nearer still (by three
+//! noise widths, 1.5 cm at 0.1 m under the `realistic` profile) closed
+//! passages the robot fits through, and cost 2 % of the solvable maps.
+//!
 //! Without noise the estimated noise falls to 0 within a second or so and
 //! every count above the floor is an obstacle, as without this stage. The
 //! brain starts from a declared expected noise (`sense.ir_noise_sd`, as a
@@ -30,10 +37,6 @@ pub(crate) const CLEAR_WIDTHS: f64 = 5.0;
 /// A reading this many noise widths above its floor on two steps running
 /// is an obstacle.
 pub(crate) const AGREE_WIDTHS: f64 = 3.0;
-
-/// A reading taken as an obstacle is read this many noise widths higher:
-/// the obstacle may be that much nearer than the reading says.
-pub(crate) const NEAR_SIDE_WIDTHS: f64 = 3.0;
 
 /// The navigator's reading of its IR sensors under noise.
 #[derive(Debug, Clone)]
@@ -62,14 +65,12 @@ impl IrInterpretation {
 
     /// Learns from this step's `readings` (one per sensor), then rewrites
     /// them as the navigator takes them: a reading that is not an
-    /// obstacle becomes the sensor's nominal "nothing"; one that is reads
-    /// [`NEAR_SIDE_WIDTHS`] noise widths higher (the near side of what it
-    /// may mean) once the noise is measured. While the readings are not
-    /// noisy, they stay as they are.
+    /// obstacle becomes the sensor's nominal "nothing"; one that is stays
+    /// as it is. While the readings are not noisy, they all stay as they
+    /// are.
     pub fn interpret(&mut self, readings: &mut [u32]) {
         self.floor.observe(readings);
         let sd = self.floor.noise_sd();
-        let nearer_by = NEAR_SIDE_WIDTHS * self.floor.measured_noise_sd();
         for (i, r) in readings.iter_mut().enumerate().take(self.nothing.len()) {
             let widths = self.floor.widths_above_floor(i, *r);
             let above = widths >= AGREE_WIDTHS;
@@ -77,12 +78,9 @@ impl IrInterpretation {
             if sd == 0.0 || !self.plausible(i, *r) {
                 continue;
             }
-            *r = if widths >= CLEAR_WIDTHS || (above && was_above) {
-                let nearer = *r as f64 + nearer_by;
-                nearer.min(self.ceiling[i] as f64).round() as u32
-            } else {
-                self.nothing[i]
-            };
+            if widths < CLEAR_WIDTHS && !(above && was_above) {
+                *r = self.nothing[i];
+            }
         }
     }
 
@@ -133,13 +131,61 @@ mod tests {
         let mut r = [18, 18, weak, clear, 40, 18, 18, 18, 18];
         s.interpret(&mut r);
         assert_eq!(r[2], 18, "a weak reading alone is nothing");
-        assert_eq!(
-            r[3], clear,
-            "a clear one is an obstacle (read nearer once noise is measured)"
-        );
+        assert_eq!(r[3], clear, "a clear one is an obstacle, read as it is");
         assert_eq!(r[4], 18, "noise at the floor is nothing");
         let mut r = [18, 18, weak, clear, 40, 18, 18, 18, 18];
         s.interpret(&mut r);
         assert!(r[2] >= weak, "the weak reading again is an obstacle");
+    }
+
+    /// A standard normal draw from a small linear congruential generator
+    /// (Box-Muller), for open-space readings.
+    struct Lcg(u64);
+    impl Lcg {
+        fn unit(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        }
+        fn gauss(&mut self) -> f64 {
+            (-2.0 * self.unit().ln()).sqrt() * (std::f64::consts::TAU * self.unit()).cos()
+        }
+    }
+
+    #[test]
+    fn open_space_under_noise_and_offsets_shows_almost_no_phantoms() {
+        // The realistic profile's noise (65.7 counts) and per-sensor offsets
+        // (19.7 counts), and twice both; 5 robots of 6000 steps each (5 min).
+        for scale in [1.0, 2.0] {
+            let mut phantoms = 0;
+            for seed in 1..6u64 {
+                let mut rng = Lcg(seed);
+                let offsets: Vec<f64> = (0..9).map(|_| 19.7 * scale * rng.gauss()).collect();
+                let mut s = interpretation(1.0 / 60.0);
+                for step in 0..6000 {
+                    let mut r: Vec<u32> = offsets
+                        .iter()
+                        .map(|o| {
+                            (18.0 + o + 65.7 * scale * rng.gauss())
+                                .round()
+                                .clamp(18.0, 3960.0) as u32
+                        })
+                        .collect();
+                    s.interpret(&mut r);
+                    // The first second, the noise is still being learned.
+                    if step >= 20 {
+                        phantoms += r.iter().filter(|&&x| x != 18).count();
+                    }
+                }
+            }
+            // Trackers that wander (a step of a sixteenth of the estimate)
+            // let 76 through at scale 1; these none in these draws.
+            assert!(
+                phantoms <= 6,
+                "scale {scale}: {phantoms} phantoms in 30000 steps"
+            );
+        }
     }
 }
