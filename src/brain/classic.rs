@@ -104,6 +104,16 @@ const PARAMS: &[Param] = &[
         field: |c| &mut c.progress_epsilon_m,
     },
     Param {
+        // Not in the article: its supervisor slides round a cluster of obstacles until it is closer to the goal, however long the way.
+        spec: ParamSpec::new("state_machine.leave_slide_after_m", 0.0, 0.0, 20.0, "m", "The loop breaker (0 = off, the article's behaviour): after sliding this far without progress, a slide ends for go-to-goal as soon as it no longer leads towards the goal, closer or not."),
+        field: |c| &mut c.leave_slide_after_m,
+    },
+    Param {
+        // Not in the article: its supervisor backs out of a wedge and drives straight back in.
+        spec: ParamSpec::new("state_machine.wedge_back_offs", 0.0, 0.0, 20.0, "1", "The wedge escape (0 = off, the article's behaviour): after this many back-offs without progress, leave avoid-obstacles along the wall on the side nearer the goal, even when neither side leads to it."),
+        field: |c| &mut c.wedge_back_offs,
+    },
+    Param {
         spec: ParamSpec::new("limits.speed_fraction", 1.0, 0.05, 1.0, "1", "The top forward speed, as a fraction of the robot's (0.3148 m/s for the Khepera III)."),
         field: |c| &mut c.speed_fraction,
     },

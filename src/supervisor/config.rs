@@ -34,6 +34,16 @@ pub struct SupervisorConfig {
     pub obstacle_distance_m: f64,
     /// How much closer to the goal counts as progress (m).
     pub progress_epsilon_m: f64,
+    /// The loop breaker (0 turns it off, as in the reference): once the
+    /// robot has slid this far along walls (m, by its odometry) without
+    /// making progress, a slide ends for go-to-goal as soon as its side no
+    /// longer leads between the obstacle and the goal, progress or not.
+    pub leave_slide_after_m: f64,
+    /// The wedge escape (0 turns it off, as in the reference): after this
+    /// many back-offs (avoid-obstacles) without progress, leaving
+    /// avoid-obstacles slides on the side nearer the goal's direction
+    /// even when neither side leads between the obstacle and the goal.
+    pub wedge_back_offs: f64,
     /// Sensors whose distances the danger and obstacle conditions check.
     pub forward_sensors: Vec<usize>,
     /// Sensors that see the wall when sliding left (the right-hand side), rear to front.
@@ -80,6 +90,8 @@ impl SupervisorConfig {
             danger_distance_m: 0.04,
             obstacle_distance_m: 0.15,
             progress_epsilon_m: 0.05,
+            leave_slide_after_m: 0.0,
+            wedge_back_offs: 0.0,
             forward_sensors: forward,
             slide_left_sensors: right.into_iter().map(|(i, _)| i).collect(),
             slide_right_sensors: left.into_iter().map(|(i, _)| i).collect(),

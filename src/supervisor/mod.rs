@@ -65,6 +65,7 @@ pub struct Supervisor {
     odometry: Odometry,
     state: State,
     best_distance_m: f64,
+    since_progress: SinceProgress,
     time_s: f64,
     readings: Vec<u32>,
     perception: Perception,
@@ -111,6 +112,7 @@ impl Supervisor {
             ),
             state: State::GoToGoal,
             best_distance_m: f64::INFINITY,
+            since_progress: SinceProgress::default(),
             time_s: 0.0,
             readings: vec![0; n],
             perception: Perception {
@@ -221,7 +223,11 @@ impl Supervisor {
         let ticks = robot
             .read_wheel_encoders()
             .map_err(SupervisorError::Hardware)?;
+        let before = self.odometry.pose.position();
         self.odometry.update(ticks);
+        if matches!(self.state, State::SlideLeft | State::SlideRight) {
+            self.since_progress.slid_m += (self.odometry.pose.position() - before).norm();
+        }
         perceive::perceive(&self.sensors, &self.readings, &mut self.perception).map_err(|e| {
             SupervisorError::ImplausibleReading {
                 sensor: e.sensor,
@@ -253,10 +259,12 @@ impl Supervisor {
         c.slide_left = slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_left.heading);
         c.slide_right =
             slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_right.heading);
+        c.left_nearer_goal = left_nearer_goal(h);
         c
     }
 
-    /// Everything but the two slide conditions (which need every heading).
+    /// Everything but the conditions that compare headings (the two
+    /// slides and which of them heads nearer the goal).
     fn cheap_conditions(&self) -> Conditions {
         let c = &self.config;
         let distance = self.distance_to_goal_m();
@@ -277,6 +285,12 @@ impl Supervisor {
             progress_made: distance < self.best_distance_m - c.progress_epsilon_m,
             slide_left: false,
             slide_right: false,
+            slid_too_far: reached(self.since_progress.slid_m, c.leave_slide_after_m),
+            backed_off_too_often: reached(
+                f64::from(self.since_progress.back_offs),
+                c.wedge_back_offs,
+            ),
+            left_nearer_goal: false,
         }
     }
 
@@ -288,7 +302,7 @@ impl Supervisor {
             && match self.state {
                 State::GoToGoal => c.at_obstacle,
                 State::AvoidObstacles => true,
-                State::SlideLeft | State::SlideRight => c.progress_made,
+                State::SlideLeft | State::SlideRight => c.progress_made || c.slid_too_far,
                 State::AtGoal => false,
             };
         if slides_matter {
@@ -304,6 +318,13 @@ impl Supervisor {
             c.slide_right = right
                 && slides_towards_goal(h.go_to_goal, h.avoid_obstacles, h.follow_right.heading);
         }
+        // The wedge escape's side is read only here.
+        if c.backed_off_too_often && self.state == State::AvoidObstacles {
+            c.left_nearer_goal = left_nearer_goal(&self.headings);
+        }
+        if c.progress_made {
+            self.since_progress = SinceProgress::default();
+        }
         let next = next_state(self.state, &c);
         self.set_state(next);
     }
@@ -315,6 +336,9 @@ impl Supervisor {
         }
         if matches!(next, State::SlideLeft | State::SlideRight) {
             self.best_distance_m = self.best_distance_m.min(self.distance_to_goal_m());
+        }
+        if next == State::AvoidObstacles {
+            self.since_progress.back_offs = self.since_progress.back_offs.saturating_add(1);
         }
         self.state = next;
     }
@@ -371,6 +395,30 @@ impl Supervisor {
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
+}
+
+/// What the two escapes count (neither is in the reference), since the
+/// robot last made progress: how far it has slid along walls, and how
+/// often it has backed off.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct SinceProgress {
+    /// Distance slid (m, by the odometry).
+    slid_m: f64,
+    /// Entries to avoid-obstacles.
+    back_offs: u32,
+}
+
+/// Whether `count` has reached a `limit` that is on (0 = off).
+fn reached(count: f64, limit: f64) -> bool {
+    limit > 0.0 && count >= limit
+}
+
+/// Whether sliding left heads nearer the goal's direction than sliding
+/// right (the smaller angle between the follow-wall and go-to-goal
+/// headings; a tie, or a zero heading, picks left only if it is no worse).
+fn left_nearer_goal(h: &Headings) -> bool {
+    let towards_goal = |fw: Vector2<f64>| fw.normalize().dot(&h.go_to_goal.normalize());
+    towards_goal(h.follow_left.heading) >= towards_goal(h.follow_right.heading)
 }
 
 /// The reference's slide test: sliding along `fw` keeps between the
@@ -464,5 +512,70 @@ mod tests {
         ));
         assert_eq!(robot.drive, Some([0.0, 0.0]));
         assert_moved_one_revolution(&supervisor);
+    }
+
+    /// A supervisor whose escapes are set as given, and a robot that sees nothing.
+    fn with_escapes(leave_slide_after_m: f64, wedge_back_offs: f64) -> (Supervisor, Stuck) {
+        let spec = RobotDescription::khepera_iii();
+        let mut config = SupervisorConfig::for_robot(&spec);
+        config.leave_slide_after_m = leave_slide_after_m;
+        config.wedge_back_offs = wedge_back_offs;
+        // The goal behind the start: driving on makes no progress.
+        let supervisor = Supervisor::with_config(&spec, Pose::default(), [-5.0, 0.0], config);
+        let robot = Stuck {
+            reading: 18,
+            ticks: [0, 0],
+            drive: None,
+        };
+        (supervisor, robot)
+    }
+
+    #[test]
+    fn the_loop_breaker_counts_only_what_is_slid_since_progress() {
+        let (mut supervisor, mut robot) = with_escapes(0.1, 0.0);
+        supervisor.best_distance_m = 5.0;
+        // Straight on, not sliding: nothing counted.
+        robot.ticks = [2765, 2765];
+        supervisor.sense(&mut robot).unwrap();
+        assert_eq!(supervisor.since_progress.slid_m, 0.0);
+        assert!(!supervisor.cheap_conditions().slid_too_far);
+        // Sliding: one more revolution (0.132 m) counts, past the limit.
+        supervisor.state = State::SlideLeft;
+        robot.ticks = [2 * 2765, 2 * 2765];
+        supervisor.sense(&mut robot).unwrap();
+        let slid = supervisor.since_progress.slid_m;
+        assert!(
+            (slid - 2.0 * core::f64::consts::PI * 0.021).abs() < 1e-12,
+            "{slid}"
+        );
+        assert!(supervisor.cheap_conditions().slid_too_far);
+        // Off, the same slide never trips it.
+        supervisor.config.leave_slide_after_m = 0.0;
+        assert!(!supervisor.cheap_conditions().slid_too_far);
+        // Progress starts the count again.
+        supervisor.config.leave_slide_after_m = 0.1;
+        supervisor.best_distance_m = 10.0;
+        supervisor.update_state();
+        assert_eq!(supervisor.since_progress, SinceProgress::default());
+    }
+
+    #[test]
+    fn the_wedge_escape_counts_back_offs_until_progress() {
+        let (mut supervisor, mut robot) = with_escapes(0.0, 2.0);
+        supervisor.best_distance_m = 5.0;
+        supervisor.sense(&mut robot).unwrap();
+        for back_offs in 1..=2 {
+            supervisor.set_state(State::AvoidObstacles);
+            assert_eq!(supervisor.since_progress.back_offs, back_offs);
+            supervisor.set_state(State::GoToGoal);
+        }
+        assert!(supervisor.cheap_conditions().backed_off_too_often);
+        // Off, the same count never trips it.
+        supervisor.config.wedge_back_offs = 0.0;
+        assert!(!supervisor.cheap_conditions().backed_off_too_often);
+        // Progress starts the count again.
+        supervisor.best_distance_m = 10.0;
+        supervisor.update_state();
+        assert_eq!(supervisor.since_progress.back_offs, 0);
     }
 }

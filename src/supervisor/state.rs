@@ -61,6 +61,16 @@ pub struct Conditions {
     pub slide_left: bool,
     /// Sliding right would lead between the obstacle and the goal.
     pub slide_right: bool,
+    /// The loop breaker's call: the robot has slid too far without
+    /// progress, so a slide may end without it (never set when the loop
+    /// breaker is off).
+    pub slid_too_far: bool,
+    /// The wedge escape's call: the robot has backed off too often without
+    /// progress, so leaving avoid-obstacles should slide even when neither
+    /// side leads to the goal (never set when the wedge escape is off).
+    pub backed_off_too_often: bool,
+    /// Of the two slides, the left one heads nearer the goal's direction.
+    pub left_nearer_goal: bool,
 }
 
 /// The transition table: the state after `state` given `c`. The first
@@ -85,12 +95,25 @@ pub fn next_state(state: State, c: &Conditions) -> State {
         GoToGoal if c.at_obstacle => slide(GoToGoal, GoToGoal),
         GoToGoal => GoToGoal,
         // Out of danger: slide on the better side, or head for the goal if neither.
+        // The wedge escape (not in the reference): out of a wedge along a wall.
+        AvoidObstacles if !c.danger && c.backed_off_too_often => {
+            let nearer = if c.left_nearer_goal {
+                SlideLeft
+            } else {
+                SlideRight
+            };
+            slide(AvoidObstacles, nearer)
+        }
         AvoidObstacles if !c.danger => slide(AvoidObstacles, GoToGoal),
         AvoidObstacles => AvoidObstacles,
         // Sliding: leave once closer to the goal and the slide no longer leads to it.
         SlideLeft if c.progress_made && !c.slide_left => GoToGoal,
+        // The loop breaker (not in the reference): after sliding too far,
+        // back to the goal as soon as the slide no longer leads to it.
+        SlideLeft if c.slid_too_far && !c.slide_left => GoToGoal,
         SlideLeft => SlideLeft,
         SlideRight if c.progress_made && !c.slide_right => GoToGoal,
+        SlideRight if c.slid_too_far && !c.slide_right => GoToGoal,
         SlideRight => SlideRight,
     }
 }
@@ -218,5 +241,60 @@ mod tests {
             ),
             SlideRight
         );
+    }
+
+    #[test]
+    fn sliding_too_far_ends_a_slide_that_no_longer_leads_to_the_goal_without_progress() {
+        let too_far = |f: fn(&mut Conditions)| {
+            c(|c| {
+                c.slid_too_far = true;
+                f(c)
+            })
+        };
+        // Without the loop breaker a slide waits for progress (above).
+        assert_eq!(next_state(SlideLeft, &too_far(|_| {})), GoToGoal);
+        assert_eq!(next_state(SlideRight, &too_far(|_| {})), GoToGoal);
+        // A slide that still leads to the goal goes on.
+        assert_eq!(
+            next_state(SlideLeft, &too_far(|c| c.slide_left = true)),
+            SlideLeft
+        );
+        assert_eq!(
+            next_state(SlideRight, &too_far(|c| c.slide_right = true)),
+            SlideRight
+        );
+        // Danger still comes first.
+        assert_eq!(
+            next_state(SlideLeft, &too_far(|c| c.danger = true)),
+            AvoidObstacles
+        );
+        // The other states do not look at it.
+        assert_eq!(next_state(GoToGoal, &too_far(|_| {})), GoToGoal);
+        assert_eq!(next_state(AvoidObstacles, &too_far(|_| {})), GoToGoal);
+    }
+
+    #[test]
+    fn backed_off_too_often_leaves_avoidance_along_the_side_nearer_the_goal() {
+        let stuck = |left_nearer: bool| {
+            c(|c| {
+                c.backed_off_too_often = true;
+                c.left_nearer_goal = left_nearer;
+            })
+        };
+        // The reference would head for the goal, back into the wedge.
+        assert_eq!(next_state(AvoidObstacles, &stuck(true)), SlideLeft);
+        assert_eq!(next_state(AvoidObstacles, &stuck(false)), SlideRight);
+        // A side that leads to the goal still wins; both keep avoiding.
+        let mut right_leads = stuck(true);
+        right_leads.slide_right = true;
+        assert_eq!(next_state(AvoidObstacles, &right_leads), SlideRight);
+        let mut both = stuck(false);
+        (both.slide_left, both.slide_right) = (true, true);
+        assert_eq!(next_state(AvoidObstacles, &both), AvoidObstacles);
+        // Not while in danger, and only avoidance looks at it.
+        let mut danger = stuck(true);
+        danger.danger = true;
+        assert_eq!(next_state(AvoidObstacles, &danger), AvoidObstacles);
+        assert_eq!(next_state(GoToGoal, &stuck(true)), GoToGoal);
     }
 }
