@@ -121,6 +121,11 @@ const PARAMS: &[Param] = &[
         spec: ParamSpec::new("limits.turn_rate_fraction", 1.0, 0.05, 1.0, "1", "The top turn rate, as a fraction of the robot's (2.2763 rad/s for the Khepera III)."),
         field: |c| &mut c.turn_rate_fraction,
     },
+    Param {
+        // Not in the article: its supervisor drives at full speed to within a hair of an obstacle.
+        spec: ParamSpec::new("limits.slow_within_m", 0.0, 0.0, 0.2, "m", "The speed cap near obstacles (0 = off, the article's behaviour): nearer than this to what a forward sensor sees, the top forward speed shrinks in proportion to the distance."),
+        field: |c| &mut c.slow_within_m,
+    },
 ];
 
 static SPECS: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| PARAMS.iter().map(|p| p.spec).collect());

@@ -24,6 +24,10 @@ pub struct SupervisorConfig {
     pub lost_wall_behind_m: f64,
     /// The translational speed limit, as a fraction of the robot's own.
     pub speed_fraction: f64,
+    /// The speed cap near obstacles (0 turns it off, as in the reference):
+    /// when a forward sensor sees something nearer than this (m), the
+    /// forward speed limit shrinks in proportion to that distance.
+    pub slow_within_m: f64,
     /// The turn-rate limit, as a fraction of the robot's own.
     pub turn_rate_fraction: f64,
     /// The goal counts as reached within this distance (m).
@@ -86,6 +90,7 @@ impl SupervisorConfig {
             lost_wall_behind_m: 0.2,
             speed_fraction: 1.0,
             turn_rate_fraction: 1.0,
+            slow_within_m: 0.0,
             goal_radius_m: 0.05,
             danger_distance_m: 0.04,
             obstacle_distance_m: 0.15,

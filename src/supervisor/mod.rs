@@ -185,8 +185,9 @@ impl Supervisor {
             return Err(SupervisorError::NonFiniteCommand(raw));
         }
         // 6. Within the limits, to the wheels.
+        let v_limit = self.speed_limit_m_s();
         let command = Command {
-            v_m_s: raw.v_m_s.clamp(-self.v_max, self.v_max),
+            v_m_s: raw.v_m_s.clamp(-v_limit, v_limit),
             omega_rad_s: raw.omega_rad_s.clamp(-self.omega_max, self.omega_max),
         };
         let rates = self.unicycle_to_differential(command);
@@ -269,15 +270,8 @@ impl Supervisor {
         let c = &self.config;
         let distance = self.distance_to_goal_m();
         // The nearest forward distance decides both: "some distance is
-        // below the limit" is "the least is". A NaN distance compares
-        // false, so it is skipped, as it is by "some distance is below".
-        let distances = &self.perception.distances_m;
-        let mut nearest = f64::INFINITY;
-        for &i in &c.forward_sensors {
-            if let Some(&d) = distances.get(i) {
-                nearest = if d < nearest { d } else { nearest };
-            }
-        }
+        // below the limit" is "the least is".
+        let nearest = self.nearest_forward_m();
         Conditions {
             at_goal: distance < c.goal_radius_m,
             danger: nearest < c.danger_distance_m,
@@ -292,6 +286,34 @@ impl Supervisor {
             ),
             left_nearer_goal: false,
         }
+    }
+
+    /// The least distance a forward sensor sees this loop (m; infinite
+    /// without forward sensors). A NaN distance compares false, so it is
+    /// skipped, as it is by "some distance is below".
+    fn nearest_forward_m(&self) -> f64 {
+        let distances = &self.perception.distances_m;
+        let mut nearest = f64::INFINITY;
+        for &i in &self.config.forward_sensors {
+            if let Some(&d) = distances.get(i) {
+                nearest = if d < nearest { d } else { nearest };
+            }
+        }
+        nearest
+    }
+
+    /// The forward speed limit this loop: the top speed, or with the
+    /// speed cap on (not in the reference), that scaled down in
+    /// proportion to the nearest forward distance within the cap's reach.
+    fn speed_limit_m_s(&self) -> f64 {
+        let reach = self.config.slow_within_m;
+        if reach > 0.0 {
+            let nearest = self.nearest_forward_m();
+            if nearest < reach {
+                return self.v_max * (nearest / reach).max(0.0);
+            }
+        }
+        self.v_max
     }
 
     fn update_state(&mut self) {
@@ -577,5 +599,28 @@ mod tests {
         supervisor.best_distance_m = 10.0;
         supervisor.update_state();
         assert_eq!(supervisor.since_progress.back_offs, 0);
+    }
+
+    #[test]
+    fn the_speed_cap_slows_in_proportion_to_the_nearest_forward_distance() {
+        let (mut supervisor, mut robot) = with_escapes(0.0, 0.0);
+        let v_max = supervisor.v_max;
+        // Nothing near: full speed, cap on or off.
+        supervisor.config.slow_within_m = 0.1;
+        supervisor.sense(&mut robot).unwrap();
+        assert!(supervisor.nearest_forward_m() >= 0.1);
+        assert_eq!(supervisor.speed_limit_m_s(), v_max);
+        // Something near ahead (the nearest reading there is).
+        robot.reading = 3960;
+        supervisor.sense(&mut robot).unwrap();
+        let nearest = supervisor.nearest_forward_m();
+        assert!(nearest < 0.1, "{nearest}");
+        let capped = v_max * nearest / 0.1;
+        assert_eq!(supervisor.speed_limit_m_s(), capped);
+        let report = supervisor.control_loop(&mut robot, 0.05).unwrap();
+        assert!(report.command.v_m_s.abs() <= capped, "{:?}", report.command);
+        // Off (the reference): the top speed, however near.
+        supervisor.config.slow_within_m = 0.0;
+        assert_eq!(supervisor.speed_limit_m_s(), v_max);
     }
 }
