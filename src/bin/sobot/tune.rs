@@ -44,7 +44,7 @@ pub(crate) struct TuneArgs {
     #[arg(long, value_name = "FRACTION", default_value_t = 0.2)]
     pub(crate) step: f64,
     /// Candidates per generation (0: CMA-ES's usual 4 + 3 ln n for n
-    /// parameters, 11 for the classic's 14).
+    /// parameters, 12 for the classic's 17).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub(crate) population: usize,
     /// What to maximise: balanced (goal rate − 4 × collision rate − 0.1 ×
