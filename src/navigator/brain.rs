@@ -9,6 +9,7 @@ use super::manoeuvre::Manoeuvre;
 use super::mapping::{Mapper, MAX_REACH_M};
 use super::path::Plan;
 use super::planner::{CostTable, Planner, Query};
+use super::sensing::IrInterpretation;
 use super::termination::{GiveUp, Progress, Watchdog};
 use crate::brain::{
     Annotation, Brain, BrainError, BrainRobot, BrainSetup, ClearanceGuard, Frame, GuardSettings,
@@ -123,6 +124,8 @@ pub struct NavigatorBrain {
     settings: NavigatorSettings,
     decoders: Decoders,
     readings: Vec<u32>,
+    /// Which decoded IR hits are obstacles rather than noise.
+    sensing: IrInterpretation,
     /// The last sonar ranges, one per ranger (m).
     ranges_m: Vec<f64>,
     /// Whether `ranges_m` was read this step (the robot has rangers and
@@ -217,6 +220,7 @@ impl NavigatorBrain {
             settings: s,
             decoders: perceive::decoders(&robot.sensors),
             readings: vec![0; n],
+            sensing: IrInterpretation::new(&robot.sensors, s.ir_noise_sd),
             ranges_m: vec![f64::INFINITY; robot.rangers.len()],
             ranged: false,
             perception: Perception {
@@ -338,6 +342,7 @@ impl NavigatorBrain {
         }
         let ticks = robot.read_wheel_encoders().map_err(BrainError::Hardware)?;
         self.odometry.update(ticks);
+        self.sensing.interpret(&mut self.readings);
         perceive::perceive(&self.decoders, &self.readings, &mut self.perception).map_err(|e| {
             BrainError::Fault(format!(
                 "sensor {} read {}, which it cannot produce",

@@ -12,6 +12,11 @@ pub struct NavigatorSettings {
     pub ir_trust_m: f64,
     /// Sonar hits farther than this count as nothing seen out to here (m).
     pub sonar_trust_m: f64,
+    /// The IR noise expected before any is measured, as a fraction of a
+    /// sensor's reading span.
+    pub ir_noise_sd: f64,
+    /// Whether a fault monitor watches the sensors and encoders (1) or not (0).
+    pub fault_monitor: f64,
     /// A map cell's side (m).
     pub cell_m: f64,
     /// The map window's side, in cells.
@@ -119,7 +124,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.prefer_clearance_m,
     },
     Param {
-        spec: spec("plan.tight_penalty", 4.0, 0.0, 50.0, "1", true, "The extra cost, in steps, of a cell in a squeeze (a passage narrower than the planning radius allows), rising to twice that at the squeeze radius: a short squeeze is taken rather than a long detour."),
+        spec: spec("plan.tight_penalty", 12.0, 0.0, 50.0, "1", true, "The extra cost, in steps, of a cell in a squeeze (a passage narrower than the planning radius allows), rising to twice that at the squeeze radius: a short squeeze is taken rather than a long detour."),
         field: |s| &mut s.tight_penalty,
     },
     Param {
@@ -179,7 +184,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.guard_horizon_s,
     },
     Param {
-        spec: spec("guard.map_stop_m", 0.004, 0.0, 0.05, "m", true, "The navigator's own commands keep the body this far, over the guard's horizon, from the obstacle points its map remembers (which the sensors may no longer see), by a bound that errs low by up to half a cell diagonal."),
+        spec: spec("guard.map_stop_m", 0.002, 0.0, 0.05, "m", true, "The navigator's own commands keep the body this far, over the guard's horizon, from the obstacle points its map remembers (which the sensors may no longer see), by a bound that errs low by up to half a cell diagonal."),
         field: |s| &mut s.map_stop_m,
     },
     Param {
@@ -199,12 +204,20 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.stall_s,
     },
     Param {
-        spec: spec("sense.ir_trust_m", 0.2, 0.03, 1.0, "m", true, "An infrared reading farther than this counts as nothing (0.2 m, the default, is the Khepera III's whole range): under noise, near the floor of a sensor's range, per-sensor offsets make up obstacles that are not there; 0.1 m keeps the navigator going under the realistic noise profile."),
+        spec: spec("sense.ir_trust_m", 0.2, 0.03, 1.0, "m", true, "An infrared reading farther than this counts as nothing (0.2 m, the default, is the Khepera III's whole range); a shorter trust ignores the faint far readings, where noise matters most."),
         field: |s| &mut s.ir_trust_m,
     },
     Param {
         spec: spec("sense.sonar_trust_m", SONAR_TRUST_M, 0.0, 2.0, "m", true, "A sonar echo farther than this counts as nothing seen out to here: a ranger reports the nearest object anywhere in its cone, which the map puts on the cone's axis, so the farther the echo, the farther to the side of it the object may really be. 0 ignores the sonar; a robot without rangers is not affected."),
         field: |s| &mut s.sonar_trust_m,
+    },
+    Param {
+        spec: spec("sense.ir_noise_sd", 1.0 / 60.0, 0.0, 0.2, "1", true, "The noise on an IR reading expected before any is measured, as a fraction of the sensor's reading span (1/60, the realistic noise profile's); the navigator learns each sensor's floor and the noise online from then on, and a reading is an obstacle only well above the floor or above it on two steps running (see docs/noise.md)."),
+        field: |s| &mut s.ir_noise_sd,
+    },
+    Param {
+        spec: spec("monitor.enabled", 1.0, 0.0, 1.0, "1", false, "1: a fault monitor watches the sensors and encoders and stops the robot with outcome `fault` when one fails (a sensor dead or stuck, an encoder that stops counting); 0: none."),
+        field: |s| &mut s.fault_monitor,
     },
 ];
 
@@ -231,6 +244,8 @@ impl NavigatorSettings {
         NavigatorSettings {
             ir_trust_m: 0.0,
             sonar_trust_m: 0.0,
+            ir_noise_sd: 0.0,
+            fault_monitor: 0.0,
             cell_m: 0.0,
             window_cells: 0.0,
             margin_m: 0.0,

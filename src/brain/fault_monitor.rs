@@ -1,0 +1,783 @@
+//! A fault monitor: a layer that wraps any [`Brain`], watches what passes
+//! between it and the robot — IR readings, encoder counts, wheel commands —
+//! and stops the robot, with a [`BrainError::Fault`] (the run's outcome
+//! `fault`), when the hardware has failed in a way that could make the
+//! brain drive into something.
+//!
+//! [`FaultMonitored`] runs the brain it wraps on a robot of its own making,
+//! like the [clearance guard](super::Guarded): reads pass through and are
+//! recorded; the wheel command is checked against them before it reaches
+//! the wheels, and with a fault found the wheels get 0 instead. The
+//! monitor knows only what the robot has: its body description, its
+//! readings and counts over time, and the commands given. It keeps its own
+//! odometry from the counts it sees.
+//!
+//! The rules (each needs its evidence on [`CONFIRM_STEPS`] steps running):
+//!
+//! - **A sensor reads too little** (dropped out, or stuck at a weak
+//!   reading): a surface the robot saw in the last [`MEMORY_STEPS`] steps
+//!   — a segment between two hits of one sensor on successive steps, or of
+//!   two neighbouring sensors on one step, each pair nearer than
+//!   [`SURFACE_GAP_M`] — crosses the sensor's beam so near that, even
+//!   [`SLACK_M`] beyond it, the reading would be [`EXPECT_WIDTHS`] noise
+//!   widths above the floor, and the sensor reads [`MISS_WIDTHS`] widths
+//!   or less above it. (The surface must cross the beam at more than
+//!   [`GRAZING_RAD`], so a beam running along a wall does not count.)
+//! - **A sensor is stuck**: under measurable noise (the readings' noise,
+//!   learned as by the navigator, at least [`NOISY_COUNTS`], and readings
+//!   that *flicker*: of the times a sensor read its floor two steps
+//!   apart, at least [`FLICKER_SHARE`] had a reading above the floor in
+//!   between, which noise gives about half the time and a surface coming
+//!   into range almost never), the exact
+//!   same reading on [`STUCK_STEPS`] steps running, or at its floor on
+//!   [`floor_run_needed`] steps (at least [`STUCK_AT_FLOOR_STEPS`]; a live
+//!   sensor's readings are clamped at the floor, so they repeat there
+//!   now and then), while the robot moved or turned (its odometry). A
+//!   dead sensor reading its floor is one such. A reading at the ceiling
+//!   (touching) never counts. Without noise a steady reading is no sign of a fault (a
+//!   robot driving along a wall reads the same), and a stuck reading only
+//!   errs towards obstacles that are not there unless it is too weak, which
+//!   the first rule sees.
+//! - **An encoder stopped**: its count unchanged on [`CONFIRM_STEPS`] steps
+//!   running while its wheel was commanded at [`TURNING_RAD_S`] or more and
+//!   the other encoder counted.
+//!
+//! The rates of false alarms (runs stopped with no fault scheduled) are
+//! measured in `docs/noise.md`.
+
+use super::reading_floor::ReadingFloor;
+use super::{
+    Annotation, Brain, BrainError, BrainHardware, BrainRobot, BrainSetup, HardwareError, StateInfo,
+    StepReport,
+};
+use crate::geometry::Pose;
+use crate::hal::{
+    ErrorType, ProximitySensors, RangeSensors, SensorResponse, WheelDrive, WheelEncoders,
+};
+use crate::supervisor::Odometry;
+use nalgebra::Vector2;
+use std::collections::VecDeque;
+
+/// How many steps running a fault's evidence must hold.
+pub const CONFIRM_STEPS: u32 = 3;
+/// How many steps running a reading must repeat to be stuck.
+pub const STUCK_STEPS: u32 = 6;
+/// At least this many steps running a reading at its floor must repeat to
+/// be stuck (a live sensor under noise facing open space reads its floor
+/// about every other step; one whose offset is below the floor more
+/// often, and needs a longer run: see [`floor_run_needed`]).
+pub const STUCK_AT_FLOOR_STEPS: u32 = 40;
+
+/// How fast a sensor's share of readings above its floor follows.
+const ABOVE_SHARE_RATE: f64 = 0.01;
+
+/// How many floor readings in a row are stuck for a sensor that reads
+/// above its floor `share` of the time facing open space: a run that long
+/// happens about once in 10^10 runs of a live sensor (never for a share
+/// below 2 %, which cannot be told from a dead sensor).
+pub fn floor_run_needed(share: f64) -> u32 {
+    if share < 0.02 {
+        return u32::MAX;
+    }
+    let steps = (1e-10f64).ln() / (1.0 - share.min(0.99)).ln();
+    (steps.ceil() as u32).max(STUCK_AT_FLOOR_STEPS)
+}
+/// How long the monitor remembers the surfaces it saw (steps).
+pub const MEMORY_STEPS: u64 = 30;
+/// Two hits nearer than this are taken to lie on one surface (m).
+pub const SURFACE_GAP_M: f64 = 0.04;
+/// A surface crossing a beam counts this much further away (m).
+pub const SLACK_M: f64 = 0.02;
+/// A surface crossing a beam must make the reading this many noise widths
+/// above its floor (taken [`SLACK_M`] further) for a miss to count.
+pub const EXPECT_WIDTHS: f64 = 6.0;
+/// A reading this many noise widths above its floor is a hit that maps a surface.
+pub const HIT_WIDTHS: f64 = 5.0;
+/// A reading at most this many noise widths above its floor reads nothing.
+pub const MISS_WIDTHS: f64 = 2.0;
+/// A surface meets a beam at more than this angle for a miss to count (rad).
+pub const GRAZING_RAD: f64 = 0.35;
+/// Readings flicker (are noisy) when at least this share of floor readings
+/// two steps apart have one above the floor between them.
+pub const FLICKER_SHARE: f64 = 0.1;
+/// How fast the flicker share follows (per pair of floor readings).
+const FLICKER_RATE: f64 = 0.002;
+/// The noise (counts) above which an exact repeat is suspicious.
+pub const NOISY_COUNTS: f64 = 10.0;
+/// A wheel commanded at least this fast must count (rad/s).
+pub const TURNING_RAD_S: f64 = 0.5;
+/// The robot moved over a stuck reading's steps: this far (m) or this
+/// much turn (rad).
+const MOVED_M: f64 = 0.01;
+const TURNED_RAD: f64 = 0.05;
+
+/// What failed, as the monitor concluded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Failure {
+    /// A sensor reads nothing, or too little, where a surface crosses its beam.
+    SensorBlind {
+        /// The sensor's index.
+        sensor: usize,
+    },
+    /// A sensor repeats one reading exactly, under noise, while the robot moves.
+    SensorStuck {
+        /// The sensor's index.
+        sensor: usize,
+    },
+    /// An encoder stopped counting while its wheel was driven.
+    EncoderStopped {
+        /// 0 left, 1 right.
+        wheel: usize,
+    },
+}
+
+impl core::fmt::Display for Failure {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Failure::SensorBlind { sensor } => write!(
+                f,
+                "fault monitor: sensor {sensor} reads nothing where a surface crosses its beam"
+            ),
+            Failure::SensorStuck { sensor } => write!(
+                f,
+                "fault monitor: sensor {sensor} repeats one reading while the robot moves"
+            ),
+            Failure::EncoderStopped { wheel } => write!(
+                f,
+                "fault monitor: the {} encoder stopped counting while its wheel was driven",
+                ["left", "right"][*wheel]
+            ),
+        }
+    }
+}
+
+/// One sensor as the monitor sees it.
+#[derive(Debug, Clone)]
+struct Beam {
+    at: Vector2<f64>,
+    dir: Vector2<f64>,
+    heading_rad: f64,
+    response: SensorResponse,
+    range_m: f64,
+    /// Its hit on the last step (odometry frame).
+    last_hit: Option<Vector2<f64>>,
+    /// Its readings two steps and one step ago.
+    previous: [u32; 2],
+    misses: u32,
+    /// The reading repeated, for how many steps, from which pose, and the
+    /// share of its quiet readings above its floor when the run began.
+    repeated: (u32, u32, Pose, f64),
+    /// The share of its quiet readings above its floor (a moving average),
+    /// and how many it has seen.
+    above_floor_share: f64,
+    quiet_readings: u64,
+}
+
+/// A surface seen: a segment in the odometry frame, and the step it was seen on.
+#[derive(Debug, Clone, Copy)]
+struct Surface {
+    a: Vector2<f64>,
+    b: Vector2<f64>,
+    step: u64,
+}
+
+/// The monitor's state: what it has seen and what it concluded.
+#[derive(Debug, Clone)]
+pub struct FaultMonitor {
+    beams: Vec<Beam>,
+    /// Pairs of neighbouring sensors (by heading, less than a right angle apart).
+    neighbours: Vec<(usize, usize)>,
+    floor: ReadingFloor,
+    odometry: Odometry,
+    surfaces: VecDeque<Surface>,
+    step: u64,
+    /// The last counts, the steps each wheel has not counted while driven.
+    ticks: Option<[i64; 2]>,
+    still: [u32; 2],
+    /// The last wheel command (rad/s).
+    command: [f64; 2],
+    failure: Option<Failure>,
+    /// Among a sensor's readings at its floor two steps apart, the share
+    /// with a reading above the floor between them (noise flickers; a
+    /// surface coming into range stays), and how many it has seen.
+    flicker_share: f64,
+    flickers: u64,
+    /// Scratch: this step's hits (robot frame).
+    hits: Vec<Option<Vector2<f64>>>,
+    /// This step's readings, not yet checked.
+    pending: Vec<u32>,
+    has_pending: bool,
+}
+
+impl FaultMonitor {
+    /// A monitor for `setup`'s robot, expecting IR noise of `expected_sd`
+    /// of a sensor's reading span until it has measured the noise.
+    pub fn new(setup: &BrainSetup<'_>, expected_sd: f64) -> Self {
+        let robot = setup.robot;
+        let beams = robot
+            .sensors
+            .iter()
+            .map(|s| Beam {
+                at: Vector2::new(s.x_m, s.y_m),
+                dir: Vector2::new(s.heading_rad.cos(), s.heading_rad.sin()),
+                heading_rad: s.heading_rad,
+                response: s.response.clone(),
+                range_m: s.response.max_range_m(),
+                last_hit: None,
+                previous: [0; 2],
+                misses: 0,
+                repeated: (u32::MAX, 0, setup.start, 0.0),
+                above_floor_share: 0.0,
+                quiet_readings: 0,
+            })
+            .collect();
+        let neighbours = super::guard::neighbouring_sensors(robot);
+        FaultMonitor {
+            beams,
+            neighbours,
+            floor: ReadingFloor::new(&robot.sensors, expected_sd),
+            odometry: Odometry::new(
+                setup.start,
+                robot.wheel_radius_m,
+                robot.wheel_base_m,
+                robot.ticks_per_revolution,
+            ),
+            surfaces: VecDeque::new(),
+            step: 0,
+            ticks: None,
+            still: [0; 2],
+            command: [0.0; 2],
+            failure: None,
+            flicker_share: 0.0,
+            flickers: 0,
+            hits: Vec::new(),
+            pending: Vec::new(),
+            has_pending: false,
+        }
+    }
+
+    /// What it concluded failed, once it has.
+    pub fn failure(&self) -> Option<Failure> {
+        self.failure
+    }
+
+    /// Notes one step's readings, to be checked by [`FaultMonitor::check`]
+    /// once the step's counts are in too.
+    pub fn observe_readings(&mut self, readings: &[u32]) {
+        self.pending.clear();
+        self.pending.extend_from_slice(readings);
+        self.has_pending = true;
+    }
+
+    /// Checks the readings noted this step, if any, against what was seen
+    /// before (robot pose from the monitor's odometry).
+    pub fn check(&mut self) {
+        if !core::mem::take(&mut self.has_pending) {
+            return;
+        }
+        let readings = core::mem::take(&mut self.pending);
+        self.check_readings(&readings);
+        self.pending = readings;
+    }
+
+    fn check_readings(&mut self, readings: &[u32]) {
+        self.step += 1;
+        self.floor.observe(readings);
+        let pose = self.odometry.pose;
+        let sd = self.floor.noise_sd();
+        // This step's hits, robot frame.
+        let mut hits = core::mem::take(&mut self.hits);
+        hits.clear();
+        for (i, (&r, beam)) in readings.iter().zip(&self.beams).enumerate() {
+            let d = beam.response.distance(r);
+            let hit = (self.floor.widths_above_floor(i, r) >= HIT_WIDTHS
+                && beam.response.detects(d))
+            .then(|| beam.at + beam.dir * d);
+            hits.push(hit);
+        }
+        // Misses against what was seen before this step.
+        for (i, (&r, beam)) in readings.iter().zip(self.beams.iter_mut()).enumerate() {
+            let reads_nothing = self.floor.widths_above_floor(i, r) <= MISS_WIDTHS;
+            let missed =
+                reads_nothing && surface_in_beam(&self.surfaces, beam, &pose, &self.floor, i);
+            beam.misses = if missed { beam.misses + 1 } else { 0 };
+            if beam.misses >= CONFIRM_STEPS && self.failure.is_none() {
+                self.failure = Some(Failure::SensorBlind { sensor: i });
+            }
+            // Exact repeats under noise while the robot moves.
+            let (value, count, since, share) = beam.repeated;
+            // At its floor a live sensor's readings repeat now and then
+            // even under noise (they are clamped there): how long a run of
+            // them is surprising depends on how often the sensor has read
+            // above its floor (its share before the run began). A reading
+            // at the ceiling (touching) is no sign of a fault.
+            let (lo, hi) = beam.response.reading_range();
+            let at_floor = r <= lo || (r as f64) <= self.floor.floor(i) + 1.0;
+            if reads_nothing || at_floor {
+                // A plain mean over its first quiet readings, a moving average after.
+                let above = if at_floor { 0.0 } else { 1.0 };
+                beam.quiet_readings += 1;
+                let rate = (1.0 / beam.quiet_readings as f64).max(ABOVE_SHARE_RATE);
+                beam.above_floor_share += rate * (above - beam.above_floor_share);
+            }
+            beam.repeated = if r == value {
+                (value, count + 1, since, share)
+            } else {
+                (r, 1, pose, beam.above_floor_share)
+            };
+            let (_, count, since, share) = beam.repeated;
+            let needed = if r >= hi {
+                u32::MAX
+            } else if at_floor {
+                floor_run_needed(share)
+            } else {
+                STUCK_STEPS
+            };
+            let moved = (pose.position() - since.position()).norm() >= MOVED_M
+                || crate::geometry::normalize_angle(pose.theta - since.theta).abs() >= TURNED_RAD;
+            // Flicker: above the floor for one step between two at it.
+            let at_floor_now = (r as f64) <= self.floor.floor(i) + 1.0;
+            let [before, last] = beam.previous;
+            if self.step > 2 && at_floor_now && (before as f64) <= self.floor.floor(i) + 1.0 {
+                let flicker = if (last as f64) > self.floor.floor(i) + 1.0 {
+                    1.0
+                } else {
+                    0.0
+                };
+                self.flickers += 1;
+                let rate = (1.0 / self.flickers as f64).max(FLICKER_RATE);
+                self.flicker_share += rate * (flicker - self.flicker_share);
+            }
+            beam.previous = [last, r];
+            let noisy = self.flicker_share >= FLICKER_SHARE && sd >= NOISY_COUNTS;
+            if noisy && count >= needed && moved && self.failure.is_none() {
+                self.failure = Some(Failure::SensorStuck { sensor: i });
+            }
+        }
+        // Remember this step's surfaces.
+        let world = |p: Vector2<f64>| pose.transform_point(p);
+        for (beam, hit) in self.beams.iter_mut().zip(&hits) {
+            let now = hit.map(world);
+            if let (Some(a), Some(b)) = (beam.last_hit, now) {
+                if (a - b).norm() < SURFACE_GAP_M {
+                    self.surfaces.push_back(Surface {
+                        a,
+                        b,
+                        step: self.step,
+                    });
+                }
+            }
+            beam.last_hit = now;
+        }
+        for &(i, j) in &self.neighbours {
+            if let (Some(a), Some(b)) = (hits[i], hits[j]) {
+                if (a - b).norm() < SURFACE_GAP_M {
+                    let (a, b) = (world(a), world(b));
+                    self.surfaces.push_back(Surface {
+                        a,
+                        b,
+                        step: self.step,
+                    });
+                }
+            }
+        }
+        while self
+            .surfaces
+            .front()
+            .is_some_and(|s| s.step + MEMORY_STEPS < self.step)
+        {
+            self.surfaces.pop_front();
+        }
+        self.hits = hits;
+    }
+
+    /// Folds in the encoder counts.
+    pub fn observe_ticks(&mut self, ticks: [i64; 2]) {
+        self.odometry.update(ticks);
+        if let Some(before) = self.ticks {
+            let counted = [ticks[0] != before[0], ticks[1] != before[1]];
+            for w in 0..2 {
+                let driven = self.command[w].abs() >= TURNING_RAD_S;
+                self.still[w] = if driven && !counted[w] && counted[1 - w] {
+                    self.still[w] + 1
+                } else {
+                    0
+                };
+                if self.still[w] >= CONFIRM_STEPS && self.failure.is_none() {
+                    self.failure = Some(Failure::EncoderStopped { wheel: w });
+                }
+            }
+        }
+        self.ticks = Some(ticks);
+    }
+
+    /// Notes the wheel command sent (rad/s).
+    pub fn observe_command(&mut self, left: f64, right: f64) {
+        self.command = [left, right];
+    }
+}
+
+/// Whether a remembered surface crosses `beam` (robot at `pose`) so near
+/// that sensor `i` should read it clearly.
+fn surface_in_beam(
+    surfaces: &VecDeque<Surface>,
+    beam: &Beam,
+    pose: &Pose,
+    floor: &ReadingFloor,
+    i: usize,
+) -> bool {
+    let origin = pose.transform_point(beam.at);
+    let heading = pose.theta + beam.heading_rad;
+    let dir = Vector2::new(heading.cos(), heading.sin());
+    // The farthest crossing whose reading, SLACK_M further, is still clear.
+    let far = (0..=40)
+        .map(|k| beam.range_m * k as f64 / 40.0)
+        .take_while(|&t| {
+            let expected = beam.response.reading(Some(t + SLACK_M));
+            floor.widths_above_floor(i, expected) >= EXPECT_WIDTHS
+        })
+        .last();
+    let Some(far) = far else {
+        return false;
+    };
+    surfaces.iter().any(|s| {
+        let u = s.b - s.a;
+        let len = u.norm();
+        if len < 1e-9 {
+            return false;
+        }
+        let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
+        let sin = cross(dir, u / len).abs();
+        if sin < GRAZING_RAD.sin() {
+            return false;
+        }
+        let denom = cross(dir, u);
+        let w = s.a - origin;
+        let t = cross(w, u) / denom;
+        let along = cross(w, dir) / denom;
+        (0.0..=1.0).contains(&along) && t > 0.0 && t <= far
+    })
+}
+
+/// A brain with a fault monitor between it and the robot.
+#[derive(Debug)]
+pub struct FaultMonitored<B> {
+    inner: B,
+    monitor: FaultMonitor,
+}
+
+impl<B> FaultMonitored<B> {
+    /// `inner`, watched by `monitor`.
+    pub fn new(inner: B, monitor: FaultMonitor) -> Self {
+        FaultMonitored { inner, monitor }
+    }
+
+    /// The brain it wraps.
+    pub fn inner(&self) -> &B {
+        &self.inner
+    }
+
+    /// The monitor.
+    pub fn monitor(&self) -> &FaultMonitor {
+        &self.monitor
+    }
+}
+
+/// The robot the wrapped brain drives: the real one, watched.
+struct Watched<'m, 'r, 'a> {
+    robot: &'r mut BrainRobot<'a>,
+    monitor: &'m mut FaultMonitor,
+}
+
+impl ErrorType for Watched<'_, '_, '_> {
+    type Error = HardwareError;
+}
+
+impl ProximitySensors for Watched<'_, '_, '_> {
+    fn read_proximity_sensors(&mut self, readings: &mut [u32]) -> Result<(), HardwareError> {
+        self.robot.read_proximity_sensors(readings)?;
+        self.monitor.observe_readings(readings);
+        Ok(())
+    }
+}
+
+impl BrainHardware for Watched<'_, '_, '_> {
+    fn range_sensors(&mut self) -> Option<&mut dyn RangeSensors<Error = HardwareError>> {
+        self.robot.range_sensors()
+    }
+}
+
+impl WheelEncoders for Watched<'_, '_, '_> {
+    fn read_wheel_encoders(&mut self) -> Result<[i64; 2], HardwareError> {
+        let ticks = self.robot.read_wheel_encoders()?;
+        self.monitor.observe_ticks(ticks);
+        Ok(ticks)
+    }
+}
+
+impl WheelDrive for Watched<'_, '_, '_> {
+    fn set_wheel_drive_rates(&mut self, left: f64, right: f64) -> Result<(), HardwareError> {
+        self.monitor.check();
+        if self.monitor.failure.is_some() {
+            return self.robot.set_wheel_drive_rates(0.0, 0.0);
+        }
+        self.monitor.observe_command(left, right);
+        self.robot.set_wheel_drive_rates(left, right)
+    }
+}
+
+impl<B: Brain> Brain for FaultMonitored<B> {
+    fn step(&mut self, robot: &mut BrainRobot<'_>, dt_s: f64) -> Result<StepReport, BrainError> {
+        if let Some(failure) = self.monitor.failure {
+            let _ = robot.set_wheel_drive_rates(0.0, 0.0);
+            return Err(BrainError::Fault(failure.to_string()));
+        }
+        let mut watched = Watched {
+            robot,
+            monitor: &mut self.monitor,
+        };
+        let report = self.inner.step(&mut watched, dt_s)?;
+        self.monitor.check();
+        match self.monitor.failure {
+            Some(failure) => {
+                let _ = robot.set_wheel_drive_rates(0.0, 0.0);
+                Err(BrainError::Fault(failure.to_string()))
+            }
+            None => Ok(report),
+        }
+    }
+
+    fn state(&self) -> &'static str {
+        self.inner.state()
+    }
+
+    fn states(&self) -> &'static [StateInfo] {
+        self.inner.states()
+    }
+
+    fn estimated_pose(&self) -> Option<Pose> {
+        self.inner.estimated_pose()
+    }
+
+    fn annotations(&self, out: &mut Vec<Annotation>) {
+        self.inner.annotations(out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brain::{AnyRobot, BrainSetup, Status};
+    use crate::hal::RobotDescription;
+
+    /// A brain that drives straight ahead, reading everything each step.
+    struct Ahead;
+    impl Brain for Ahead {
+        fn step(
+            &mut self,
+            robot: &mut BrainRobot<'_>,
+            _dt_s: f64,
+        ) -> Result<StepReport, BrainError> {
+            let mut r = [0; 9];
+            robot
+                .read_proximity_sensors(&mut r)
+                .map_err(BrainError::Hardware)?;
+            robot.read_wheel_encoders().map_err(BrainError::Hardware)?;
+            robot
+                .set_wheel_drive_rates(5.0, 5.0)
+                .map_err(BrainError::Hardware)?;
+            Ok(StepReport {
+                status: Status::Driving,
+                command: None,
+            })
+        }
+        fn state(&self) -> &'static str {
+            "AHEAD"
+        }
+        fn states(&self) -> &'static [StateInfo] {
+            &[]
+        }
+    }
+
+    /// A fake robot driving towards a wall across its path, `wall_m` from
+    /// its centre at the start along the wall's normal (`normal_rad` from
+    /// the robot's heading): readings from the wall's distance along each
+    /// beam; each step the wheels turn by `ticks_per_step` (or the
+    /// left encoder stops, if told). `dead` sensors read 18; `noise` adds a
+    /// deterministic wobble of about that many counts.
+    struct Fake {
+        robot: RobotDescription,
+        x_m: f64,
+        wall_m: f64,
+        normal_rad: f64,
+        ticks: [i64; 2],
+        dead: Vec<usize>,
+        left_encoder_stopped: bool,
+        noise: f64,
+        k: u64,
+        rates: [f64; 2],
+    }
+
+    impl Fake {
+        fn new(wall_m: f64) -> Self {
+            Fake {
+                robot: RobotDescription::khepera_iii(),
+                x_m: 0.0,
+                wall_m,
+                normal_rad: 0.0,
+                ticks: [0, 0],
+                dead: Vec::new(),
+                left_encoder_stopped: false,
+                noise: 0.0,
+                k: 0,
+                rates: [0.0; 2],
+            }
+        }
+    }
+
+    impl ErrorType for Fake {
+        type Error = core::convert::Infallible;
+    }
+    impl ProximitySensors for Fake {
+        fn read_proximity_sensors(&mut self, r: &mut [u32]) -> Result<(), Self::Error> {
+            let n = [self.normal_rad.cos(), self.normal_rad.sin()];
+            for (i, (s, r)) in self.robot.sensors.iter().zip(r.iter_mut()).enumerate() {
+                let cos = s.heading_rad.cos() * n[0] + s.heading_rad.sin() * n[1];
+                let ahead = self.wall_m - (self.x_m + s.x_m) * n[0] - s.y_m * n[1];
+                let d = (cos > 0.2).then(|| ahead / cos);
+                let d = d.filter(|&d| d > 0.0 && d < s.response.max_range_m());
+                self.k = self
+                    .k
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let wobble = ((self.k >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 3.4 * self.noise;
+                let clean = s.response.reading(d) as f64;
+                *r = if self.dead.contains(&i) {
+                    18
+                } else {
+                    (clean + wobble).round().clamp(18.0, 3960.0) as u32
+                };
+            }
+            Ok(())
+        }
+    }
+    impl WheelEncoders for Fake {
+        fn read_wheel_encoders(&mut self) -> Result<[i64; 2], Self::Error> {
+            Ok(self.ticks)
+        }
+    }
+    impl WheelDrive for Fake {
+        fn set_wheel_drive_rates(&mut self, l: f64, r: f64) -> Result<(), Self::Error> {
+            self.rates = [l, r];
+            // 1 cm a step when driven: the robot and its counts move on.
+            if l != 0.0 || r != 0.0 {
+                self.x_m += 0.01;
+                let per_cm = (0.01 / (2.0 * core::f64::consts::PI * self.robot.wheel_radius_m)
+                    * self.robot.ticks_per_revolution as f64) as i64;
+                if !self.left_encoder_stopped {
+                    self.ticks[0] += per_cm;
+                }
+                self.ticks[1] += per_cm;
+            }
+            Ok(())
+        }
+    }
+
+    /// Runs the monitored brain until it stops or `steps` pass; the step it
+    /// stopped on and why.
+    fn run(
+        fake: Fake,
+        steps: u32,
+        kill_sensor_at: Option<(u32, usize)>,
+    ) -> (Option<u32>, Option<Failure>, Fake) {
+        let robot = RobotDescription::khepera_iii();
+        let setup = BrainSetup {
+            robot: &robot,
+            start: Pose::default(),
+            goal: [1.0, 0.0],
+        };
+        let mut brain = FaultMonitored::new(Ahead, FaultMonitor::new(&setup, 1.0 / 60.0));
+        let mut hw = AnyRobot(fake);
+        for step in 0..steps {
+            if let Some((at, sensor)) = kill_sensor_at {
+                if step == at {
+                    hw.0.dead.push(sensor);
+                }
+            }
+            let res = brain.step(&mut hw, 0.05);
+            if let Err(e) = res {
+                assert!(matches!(e, BrainError::Fault(_)));
+                assert_eq!(hw.0.rates, [0.0, 0.0], "it stopped the wheels");
+                return (Some(step), brain.monitor().failure(), hw.0);
+            }
+        }
+        (None, brain.monitor().failure(), hw.0)
+    }
+
+    #[test]
+    fn a_healthy_robot_driving_at_a_wall_is_not_flagged() {
+        for noise in [0.0, 66.0] {
+            let mut fake = Fake::new(0.35);
+            fake.noise = noise;
+            let (stopped, failure, _) = run(fake, 24, None);
+            assert_eq!((stopped, failure), (None, None), "noise {noise}");
+        }
+    }
+
+    #[test]
+    fn a_sensor_that_dies_beside_a_wall_its_neighbour_traced_is_flagged_at_once() {
+        for noise in [0.0, 66.0] {
+            // A wall along the robot's left, 0.1 m from its centre line:
+            // sensor 2 (42°) traces it ahead of where sensor 1 (75°) looks,
+            // so sensor 1's beam crosses what sensor 2 saw a few steps before.
+            let mut fake = Fake::new(0.1);
+            fake.normal_rad = core::f64::consts::FRAC_PI_2;
+            fake.noise = noise;
+            let (stopped, failure, _) = run(fake, 40, Some((10, 1)));
+            assert_eq!(
+                failure,
+                Some(Failure::SensorBlind { sensor: 1 }),
+                "noise {noise}"
+            );
+            let step = stopped.unwrap();
+            assert!(
+                (10..=10 + CONFIRM_STEPS + 1).contains(&step),
+                "noise {noise}: {step}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_stuck_sensor_under_noise_is_flagged_a_dead_one_in_open_space_too() {
+        // Open space: the wall out of range. Sensor 5 dies (reads 18).
+        let mut fake = Fake::new(5.0);
+        fake.noise = 66.0;
+        let (stopped, failure, _) = run(fake, 200, Some((20, 5)));
+        assert_eq!(failure, Some(Failure::SensorStuck { sensor: 5 }));
+        // Its run of floor readings may have begun a few steps before it died.
+        let step = stopped.unwrap();
+        assert!(
+            (20 + STUCK_AT_FLOOR_STEPS - 8..=20 + STUCK_AT_FLOOR_STEPS + 2).contains(&step),
+            "{step}"
+        );
+        // Without noise, a sensor reading 18 in open space is no fault.
+        let (stopped, failure, _) = run(Fake::new(5.0), 200, Some((20, 5)));
+        assert_eq!((stopped, failure), (None, None));
+    }
+
+    #[test]
+    fn an_encoder_that_stops_while_its_wheel_turns_is_flagged() {
+        let mut fake = Fake::new(5.0);
+        fake.left_encoder_stopped = true;
+        let (stopped, failure, _) = run(fake, 20, None);
+        assert_eq!(failure, Some(Failure::EncoderStopped { wheel: 0 }));
+        assert!(stopped.unwrap() <= CONFIRM_STEPS + 1);
+    }
+
+    #[test]
+    fn floor_runs_needed_grow_as_a_sensor_reads_its_floor_more_often() {
+        assert_eq!(floor_run_needed(0.5), STUCK_AT_FLOOR_STEPS);
+        assert!(floor_run_needed(0.1) > 200);
+        assert_eq!(floor_run_needed(0.01), u32::MAX);
+    }
+}
