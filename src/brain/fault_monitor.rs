@@ -91,6 +91,10 @@ pub const SLACK_M: f64 = 0.02;
 /// A surface crossing a beam must make the reading this many noise widths
 /// above its floor (taken [`SLACK_M`] further) for a miss to count.
 pub const EXPECT_WIDTHS: f64 = 6.0;
+
+/// Into how many pieces a beam is cut where a miss looks for the
+/// farthest crossing it would still have seen.
+const CROSSINGS: usize = 40;
 /// A reading this many noise widths above its floor is a hit that maps a surface.
 pub const HIT_WIDTHS: f64 = 5.0;
 /// A reading at most this many noise widths above its floor reads nothing.
@@ -159,6 +163,10 @@ struct Beam {
     heading_rad: f64,
     response: SensorResponse,
     range_m: f64,
+    /// The reading a surface [`SLACK_M`] beyond each of the beam's
+    /// [`CROSSINGS`] + 1 evenly spaced crossings would give (they depend on
+    /// the sensor alone, so they are worked out once).
+    expected_beyond: [u32; CROSSINGS + 1],
     /// Its hit on the last step (odometry frame).
     last_hit: Option<Vector2<f64>>,
     /// Its readings two steps and one step ago.
@@ -223,6 +231,10 @@ impl FaultMonitor {
                 heading_rad: s.heading_rad,
                 response: s.response.clone(),
                 range_m: s.response.max_range_m(),
+                expected_beyond: core::array::from_fn(|k| {
+                    let t = s.response.max_range_m() * k as f64 / CROSSINGS as f64;
+                    s.response.reading(Some(t + SLACK_M))
+                }),
                 last_hit: None,
                 previous: [0; 2],
                 misses: 0,
@@ -430,13 +442,10 @@ fn surface_in_beam(
     let heading = pose.theta + beam.heading_rad;
     let dir = Vector2::new(heading.cos(), heading.sin());
     // The farthest crossing whose reading, SLACK_M further, is still clear.
-    let far = (0..=40)
-        .map(|k| beam.range_m * k as f64 / 40.0)
-        .take_while(|&t| {
-            let expected = beam.response.reading(Some(t + SLACK_M));
-            floor.widths_above_floor(i, expected) >= EXPECT_WIDTHS
-        })
-        .last();
+    let far = (0..=CROSSINGS)
+        .take_while(|&k| floor.widths_above_floor(i, beam.expected_beyond[k]) >= EXPECT_WIDTHS)
+        .last()
+        .map(|k| beam.range_m * k as f64 / CROSSINGS as f64);
     let Some(far) = far else {
         return false;
     };

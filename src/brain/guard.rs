@@ -347,12 +347,32 @@ impl ClearanceGuard {
     /// sensed point's clearance above what it must keep (m; negative
     /// when it does not).
     pub fn margin(&self, command: Command) -> f64 {
+        let mut least = f64::INFINITY;
+        self.each_margin(command, |m| {
+            least = least.min(m);
+            true
+        });
+        least
+    }
+
+    /// Whether `command` keeps the clearance: `margin(command) >= 0`,
+    /// found without working out the margins after the first one that
+    /// falls short (the usual answer for the scaled and fanned commands
+    /// that do not pass).
+    pub fn keeps(&self, command: Command) -> bool {
+        // `least >= 0` over all margins (a NaN one ignored, as `min`
+        // ignores it) is: no margin below 0.
+        self.each_margin(command, |m| m >= 0.0 || m.is_nan())
+    }
+
+    /// Calls `take` with each point's (and each wall's) margin at each
+    /// motion sample until it returns `false`; returns whether it never did.
+    fn each_margin(&self, command: Command, mut take: impl FnMut(f64) -> bool) -> bool {
         // A point farther from the body than any part of it moves over the
         // horizon (plus the stop distance) cannot come too near.
         let h = self.settings.horizon_s;
         let sweep = command.v_m_s.abs() * h + command.omega_rad_s.abs() * h * self.reach_m;
         let within = sweep + self.settings.stop_m;
-        let mut least = f64::INFINITY;
         for k in 1..=SAMPLES {
             let t = h * k as f64 / SAMPLES as f64;
             let pose = arc(command, t);
@@ -364,14 +384,18 @@ impl ClearanceGuard {
                 // The point in the moved body's frame.
                 let d = p.at - Vector2::new(pose.x, pose.y);
                 let q = Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
-                least = least.min(self.distance_to_body(q) - self.need(p));
+                if !take(self.distance_to_body(q) - self.need(p)) {
+                    return false;
+                }
                 // Within the minimum range: no deeper into the wall it may touch.
                 if let Some(w) = &p.wall {
-                    least = least.min(self.wall_margin(w, &pose));
+                    if !take(self.wall_margin(w, &pose)) {
+                        return false;
+                    }
                 }
             }
         }
-        least
+        true
     }
 
     /// `command`, scaled down as little as needed so that over the horizon
@@ -386,7 +410,7 @@ impl ClearanceGuard {
         let near = sweep + self.settings.stop_m;
         let relevant = self.sensed.iter().any(|p| p.now < near || p.saturated);
         let finite = command.v_m_s.is_finite() && command.omega_rad_s.is_finite();
-        if !(relevant && finite) || self.margin(command) >= 0.0 {
+        if !(relevant && finite) || self.keeps(command) {
             return (command, None);
         }
         let scaled = |s: f64| Command {
@@ -397,7 +421,7 @@ impl ClearanceGuard {
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..7 {
             let mid = 0.5 * (lo + hi);
-            if self.margin(scaled(mid)) >= 0.0 {
+            if self.keeps(scaled(mid)) {
                 lo = mid;
             } else {
                 hi = mid;

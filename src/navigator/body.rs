@@ -133,9 +133,35 @@ impl BodyCheck {
     /// horizon, every outline point's bound above what it must keep (m;
     /// negative when it does not); infinite when nothing mapped is near
     /// enough to matter.
+    #[cfg(test)]
     pub fn margin(&self, grid: &Grid, command: Command) -> f64 {
+        let mut least = f64::INFINITY;
+        self.each_margin(grid, command, |m| {
+            least = least.min(m);
+            true
+        });
+        least
+    }
+
+    /// Whether `command` keeps the margin (`margin(..) >= 0`), found
+    /// without working out the margins after the first one that falls
+    /// short.
+    pub fn keeps(&self, grid: &Grid, command: Command) -> bool {
+        // `least >= 0` over all margins (a NaN one ignored, as `min`
+        // ignores it) is: no margin below 0.
+        self.each_margin(grid, command, |m| m >= 0.0 || m.is_nan())
+    }
+
+    /// Calls `take` with each outline point's margin at each motion
+    /// sample until it returns `false`; returns whether it never did.
+    fn each_margin(
+        &self,
+        grid: &Grid,
+        command: Command,
+        mut take: impl FnMut(f64) -> bool,
+    ) -> bool {
         if !self.near {
-            return f64::INFINITY;
+            return true;
         }
         let h = self.horizon_s;
         // How far any outline point can move over the horizon: points
@@ -143,7 +169,6 @@ impl BodyCheck {
         // cannot come too near (the bound changes no faster than they move).
         let sweep = command.v_m_s.abs() * h + command.omega_rad_s.abs() * h * self.reach_m;
         let within = sweep + self.stop_m;
-        let mut least = f64::INFINITY;
         for k in 1..=SAMPLES {
             let moved = self
                 .pose
@@ -162,16 +187,18 @@ impl BodyCheck {
                 } else {
                     now - JITTER_CELLS * grid.cell_m
                 };
-                least = least.min(Self::bound(grid, p) - self.gap_m - need);
+                if !take(Self::bound(grid, p) - self.gap_m - need) {
+                    return false;
+                }
             }
         }
-        least
+        true
     }
 
     /// `command`, scaled down as little as needed to keep the margin, and
     /// the fraction let through.
     pub fn limit(&self, grid: &Grid, command: Command) -> (Command, f64) {
-        if self.margin(grid, command) >= 0.0 {
+        if self.keeps(grid, command) {
             return (command, 1.0);
         }
         let scaled = |s: f64| Command {
@@ -181,7 +208,7 @@ impl BodyCheck {
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..7 {
             let mid = 0.5 * (lo + hi);
-            if self.margin(grid, scaled(mid)) >= 0.0 {
+            if self.keeps(grid, scaled(mid)) {
                 lo = mid;
             } else {
                 hi = mid;

@@ -679,7 +679,7 @@ impl Brain for NavigatorBrain {
         self.body.prepare(&self.grid, &pose);
         let (guard, body, grid) = (&self.guard, &self.body, &self.grid);
         let allow = |c: Command| body.limit(grid, guard.limit(c).0).0;
-        let passes = |c: Command| guard.margin(c) >= 0.0 && body.margin(grid, c) >= 0.0;
+        let passes = |c: Command| guard.keeps(c) && body.keeps(grid, c);
         let allowed = allow(command);
         let held = allowed.v_m_s.abs() + allowed.omega_rad_s.abs() * 0.05
             < 0.25 * (command.v_m_s.abs() + command.omega_rad_s.abs() * 0.05);
