@@ -450,21 +450,21 @@ fn surface_in_beam(
         return false;
     };
     surfaces.iter().any(|s| {
-        let u = s.b - s.a;
-        let len = u.norm();
-        if len < 1e-9 {
-            return false;
-        }
         let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
-        let sin = cross(dir, u / len).abs();
-        if sin < GRAZING_RAD.sin() {
-            return false;
-        }
+        // Where the beam's line meets the surface's: first (most surfaces
+        // are not in the beam's way, and this needs no square root).
+        let u = s.b - s.a;
         let denom = cross(dir, u);
         let w = s.a - origin;
         let t = cross(w, u) / denom;
         let along = cross(w, dir) / denom;
-        (0.0..=1.0).contains(&along) && t > 0.0 && t <= far
+        if !((0.0..=1.0).contains(&along) && t > 0.0 && t <= far) {
+            return false;
+        }
+        // Then whether the surface is long enough and crosses at more
+        // than a grazing angle.
+        let len = u.norm();
+        len >= 1e-9 && cross(dir, u / len).abs() >= GRAZING_RAD.sin()
     })
 }
 
