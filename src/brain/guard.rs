@@ -778,6 +778,28 @@ mod tests {
     }
 
     #[test]
+    fn keeps_is_whether_the_margin_is_not_negative() {
+        // `keeps` stops at the first margin below zero; it must answer
+        // what `margin(..) >= 0` answers, for commands either way.
+        let mut g = guard();
+        g.observe(&readings(&[(3, 0.03), (4, 0.02), (6, 0.0)]));
+        let (mut kept, mut refused) = (0, 0);
+        for v in [-0.3, -0.1, 0.0, 0.05, 0.1, 0.3] {
+            for w in [-2.0, -0.5, 0.0, 0.5, 2.0] {
+                let c = Command {
+                    v_m_s: v,
+                    omega_rad_s: w,
+                };
+                let keeps = g.keeps(c);
+                assert_eq!(keeps, g.margin(c) >= 0.0, "({v}, {w}): {}", g.margin(c));
+                kept += keeps as usize;
+                refused += !keeps as usize;
+            }
+        }
+        assert!(kept > 0 && refused > 0, "{kept} kept, {refused} refused");
+    }
+
+    #[test]
     fn touching_a_wall_along_its_side_it_may_back_away_but_not_turn() {
         let mut g = guard();
         g.observe(&readings(&[(5, 0.01), (6, 0.01), (7, 0.03)]));

@@ -24,6 +24,11 @@
 //! As with the guard, a command is scaled down as a whole until it keeps
 //! the stop distance (or, where the body is already nearer, gets no
 //! nearer).
+//!
+//! Only whether a command keeps the margin matters to the navigator
+//! (`BodyCheck::keeps`): the least of the margins is at least zero
+//! exactly when none is below zero, so the check stops at the first one
+//! that is (most scaled-down and fanned commands that fail, fail early).
 
 use super::grid::{floor_i64, Grid};
 use super::mapping::MAX_REACH_M;
@@ -334,6 +339,33 @@ mod tests {
         // Far from anything, nothing is checked.
         c.prepare(&grid, &Pose::new(0.0, 1.0, 0.0));
         assert_eq!(c.margin(&grid, along), f64::INFINITY);
+    }
+
+    #[test]
+    fn keeps_is_whether_the_margin_is_not_negative() {
+        // `keeps` stops at the first margin below zero; it must answer
+        // what `margin(..) >= 0` answers, for commands either way.
+        let points = wall(-0.08);
+        let grid = map_of(&points);
+        let mut c = check();
+        let (mut kept, mut refused) = (0, 0);
+        for theta in [0.0, -0.8, 0.7, 1.5] {
+            c.prepare(&grid, &Pose::new(0.0, 0.0, theta));
+            for v in [-0.3, -0.1, 0.0, 0.1, 0.3] {
+                for w in [-2.2, -0.7, 0.0, 0.7, 2.2] {
+                    let cmd = Command {
+                        v_m_s: v,
+                        omega_rad_s: w,
+                    };
+                    let keeps = c.keeps(&grid, cmd);
+                    let margin = c.margin(&grid, cmd);
+                    assert_eq!(keeps, margin >= 0.0, "θ {theta}, ({v}, {w}): {margin}");
+                    kept += keeps as usize;
+                    refused += !keeps as usize;
+                }
+            }
+        }
+        assert!(kept > 0 && refused > 0, "{kept} kept, {refused} refused");
     }
 
     #[test]
