@@ -91,7 +91,6 @@ pub const SLACK_M: f64 = 0.02;
 /// A surface crossing a beam must make the reading this many noise widths
 /// above its floor (taken [`SLACK_M`] further) for a miss to count.
 pub const EXPECT_WIDTHS: f64 = 6.0;
-
 /// Into how many pieces a beam is cut where a miss looks for the
 /// farthest crossing it would still have seen.
 const CROSSINGS: usize = 40;
