@@ -24,6 +24,11 @@
 //! As with the guard, a command is scaled down as a whole until it keeps
 //! the stop distance (or, where the body is already nearer, gets no
 //! nearer).
+//!
+//! Only whether a command keeps the margin matters to the navigator
+//! (`BodyCheck::keeps`): the least of the margins is at least zero
+//! exactly when none is below zero, so the check stops at the first one
+//! that is (most scaled-down and fanned commands that fail, fail early).
 
 use super::grid::{floor_i64, Grid};
 use super::mapping::MAX_REACH_M;
@@ -133,9 +138,35 @@ impl BodyCheck {
     /// horizon, every outline point's bound above what it must keep (m;
     /// negative when it does not); infinite when nothing mapped is near
     /// enough to matter.
+    #[cfg(test)]
     pub fn margin(&self, grid: &Grid, command: Command) -> f64 {
+        let mut least = f64::INFINITY;
+        self.each_margin(grid, command, |m| {
+            least = least.min(m);
+            true
+        });
+        least
+    }
+
+    /// Whether `command` keeps the margin (`margin(..) >= 0`), found
+    /// without working out the margins after the first one that falls
+    /// short.
+    pub fn keeps(&self, grid: &Grid, command: Command) -> bool {
+        // `least >= 0` over all margins (a NaN one ignored, as `min`
+        // ignores it) is: no margin below 0.
+        self.each_margin(grid, command, |m| m >= 0.0 || m.is_nan())
+    }
+
+    /// Calls `take` with each outline point's margin at each motion
+    /// sample until it returns `false`; returns whether it never did.
+    fn each_margin(
+        &self,
+        grid: &Grid,
+        command: Command,
+        mut take: impl FnMut(f64) -> bool,
+    ) -> bool {
         if !self.near {
-            return f64::INFINITY;
+            return true;
         }
         let h = self.horizon_s;
         // How far any outline point can move over the horizon: points
@@ -143,7 +174,6 @@ impl BodyCheck {
         // cannot come too near (the bound changes no faster than they move).
         let sweep = command.v_m_s.abs() * h + command.omega_rad_s.abs() * h * self.reach_m;
         let within = sweep + self.stop_m;
-        let mut least = f64::INFINITY;
         for k in 1..=SAMPLES {
             let moved = self
                 .pose
@@ -162,16 +192,18 @@ impl BodyCheck {
                 } else {
                     now - JITTER_CELLS * grid.cell_m
                 };
-                least = least.min(Self::bound(grid, p) - self.gap_m - need);
+                if !take(Self::bound(grid, p) - self.gap_m - need) {
+                    return false;
+                }
             }
         }
-        least
+        true
     }
 
     /// `command`, scaled down as little as needed to keep the margin, and
     /// the fraction let through.
     pub fn limit(&self, grid: &Grid, command: Command) -> (Command, f64) {
-        if self.margin(grid, command) >= 0.0 {
+        if self.keeps(grid, command) {
             return (command, 1.0);
         }
         let scaled = |s: f64| Command {
@@ -181,7 +213,7 @@ impl BodyCheck {
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..7 {
             let mid = 0.5 * (lo + hi);
-            if self.margin(grid, scaled(mid)) >= 0.0 {
+            if self.keeps(grid, scaled(mid)) {
                 lo = mid;
             } else {
                 hi = mid;
@@ -307,6 +339,33 @@ mod tests {
         // Far from anything, nothing is checked.
         c.prepare(&grid, &Pose::new(0.0, 1.0, 0.0));
         assert_eq!(c.margin(&grid, along), f64::INFINITY);
+    }
+
+    #[test]
+    fn keeps_is_whether_the_margin_is_not_negative() {
+        // `keeps` stops at the first margin below zero; it must answer
+        // what `margin(..) >= 0` answers, for commands either way.
+        let points = wall(-0.08);
+        let grid = map_of(&points);
+        let mut c = check();
+        let (mut kept, mut refused) = (0, 0);
+        for theta in [0.0, -0.8, 0.7, 1.5] {
+            c.prepare(&grid, &Pose::new(0.0, 0.0, theta));
+            for v in [-0.3, -0.1, 0.0, 0.1, 0.3] {
+                for w in [-2.2, -0.7, 0.0, 0.7, 2.2] {
+                    let cmd = Command {
+                        v_m_s: v,
+                        omega_rad_s: w,
+                    };
+                    let keeps = c.keeps(&grid, cmd);
+                    let margin = c.margin(&grid, cmd);
+                    assert_eq!(keeps, margin >= 0.0, "θ {theta}, ({v}, {w}): {margin}");
+                    kept += keeps as usize;
+                    refused += !keeps as usize;
+                }
+            }
+        }
+        assert!(kept > 0 && refused > 0, "{kept} kept, {refused} refused");
     }
 
     #[test]
