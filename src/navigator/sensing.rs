@@ -38,16 +38,6 @@ pub(crate) const CLEAR_WIDTHS: f64 = 5.0;
 /// is an obstacle.
 pub(crate) const AGREE_WIDTHS: f64 = 3.0;
 
-/// A sensor whose highest reading so far lies within this many noise
-/// widths of its nominal highest may be saturating below it (a gain
-/// below 1 lowers the ceiling it reaches).
-pub(crate) const SATURATION_BAND_WIDTHS: f64 = 8.0;
-
-/// A reading this many noise widths or less below its sensor's highest
-/// so far, itself in the saturation band, is read as the nominal highest:
-/// the obstacle may be nearer than the sensor's least range.
-pub(crate) const AT_PEAK_WIDTHS: f64 = 1.5;
-
 /// The navigator's reading of its IR sensors under noise.
 #[derive(Debug, Clone)]
 pub(crate) struct IrInterpretation {
@@ -57,8 +47,6 @@ pub(crate) struct IrInterpretation {
     ceiling: Vec<u32>,
     /// Whether each sensor's last reading was [`AGREE_WIDTHS`] above its floor.
     was_above: Vec<bool>,
-    /// Each sensor's highest reading so far.
-    peak: Vec<u32>,
 }
 
 impl IrInterpretation {
@@ -72,16 +60,14 @@ impl IrInterpretation {
                 .map(|s| s.response.reading_range().1)
                 .collect(),
             was_above: vec![false; sensors.len()],
-            peak: vec![0; sensors.len()],
         }
     }
 
     /// Learns from this step's `readings` (one per sensor), then rewrites
     /// them as the navigator takes them: a reading that is not an
     /// obstacle becomes the sensor's nominal "nothing"; one that is stays
-    /// as it is, unless the sensor seems saturated below its ceiling
-    /// (then it reads the ceiling). While the readings are not noisy,
-    /// they all stay as they are.
+    /// as it is. While the readings are not noisy, they all stay as they
+    /// are.
     pub fn interpret(&mut self, readings: &mut [u32]) {
         self.floor.observe(readings);
         let sd = self.floor.noise_sd();
@@ -94,13 +80,6 @@ impl IrInterpretation {
             }
             if widths < CLEAR_WIDTHS && !(above && was_above) {
                 *r = self.nothing[i];
-                continue;
-            }
-            self.peak[i] = self.peak[i].max(*r);
-            let (peak, ceiling) = (self.peak[i] as f64, self.ceiling[i] as f64);
-            let band = SATURATION_BAND_WIDTHS * sd;
-            if peak >= ceiling - band && *r as f64 >= peak - AT_PEAK_WIDTHS * sd {
-                *r = self.ceiling[i];
             }
         }
     }
@@ -173,29 +152,6 @@ mod tests {
         fn gauss(&mut self) -> f64 {
             (-2.0 * self.unit().ln()).sqrt() * (std::f64::consts::TAU * self.unit()).cos()
         }
-    }
-
-    #[test]
-    fn a_sensor_saturating_below_its_ceiling_reads_the_ceiling() {
-        let mut s = interpretation(1.0 / 60.0);
-        let mut rng = Lcg(3);
-        // Sensor 7 reads `seven`; the others open space under noise.
-        let mut step = |s: &mut IrInterpretation, seven: u32| {
-            let mut r: Vec<u32> = (0..9)
-                .map(|_| (18.0 + 65.7 * rng.gauss()).round().clamp(18.0, 3960.0) as u32)
-                .collect();
-            r[7] = seven;
-            s.interpret(&mut r);
-            r[7]
-        };
-        for _ in 0..100 {
-            step(&mut s, 3200);
-        }
-        assert_eq!(step(&mut s, 3200), 3200, "far from the ceiling: as it is");
-        // A gain of 0.94: the sensor tops out near 3723, not 3960.
-        assert_eq!(step(&mut s, 3723), 3960, "at its peak, near the ceiling");
-        assert_eq!(step(&mut s, 3650), 3960, "within noise of that peak");
-        assert_eq!(step(&mut s, 3400), 3400, "well below its peak: as it is");
     }
 
     #[test]
