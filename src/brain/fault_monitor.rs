@@ -323,7 +323,10 @@ impl FaultMonitor {
             // above its floor (its share before the run began). A reading
             // at the ceiling (touching) is no sign of a fault.
             let (lo, hi) = beam.response.reading_range();
-            let at_floor = r <= lo || (r as f64) <= self.floor.floor(i) + 1.0;
+            // Within a count of the sensor's learned floor.
+            let floor_i = self.floor.floor(i);
+            let near_floor = |x: u32| (x as f64) <= floor_i + 1.0;
+            let at_floor = r <= lo || near_floor(r);
             if reads_nothing || at_floor {
                 // A plain mean over its first quiet readings, a moving average after.
                 let above = if at_floor { 0.0 } else { 1.0 };
@@ -347,14 +350,9 @@ impl FaultMonitor {
             let moved = (pose.position() - since.position()).norm() >= MOVED_M
                 || crate::geometry::normalize_angle(pose.theta - since.theta).abs() >= TURNED_RAD;
             // Flicker: above the floor for one step between two at it.
-            let at_floor_now = (r as f64) <= self.floor.floor(i) + 1.0;
             let [before, last] = beam.previous;
-            if self.step > 2 && at_floor_now && (before as f64) <= self.floor.floor(i) + 1.0 {
-                let flicker = if (last as f64) > self.floor.floor(i) + 1.0 {
-                    1.0
-                } else {
-                    0.0
-                };
+            if self.step > 2 && near_floor(r) && near_floor(before) {
+                let flicker = if near_floor(last) { 0.0 } else { 1.0 };
                 self.flickers += 1;
                 let rate = (1.0 / self.flickers as f64).max(FLICKER_RATE);
                 self.flicker_share += rate * (flicker - self.flicker_share);
