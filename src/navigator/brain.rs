@@ -10,6 +10,7 @@ use super::mapping::{Mapper, MAX_REACH_M};
 use super::path::Plan;
 use super::planner::{CostTable, Planner, Query};
 use super::sensing::IrInterpretation;
+use super::sonar::SonarMapper;
 use super::termination::{GiveUp, Progress, Watchdog};
 use crate::brain::{
     Annotation, Brain, BrainError, BrainRobot, BrainSetup, ClearanceGuard, Frame, GuardSettings,
@@ -136,6 +137,8 @@ pub struct NavigatorBrain {
     goal: Vector2<f64>,
     grid: Grid,
     mapper: Mapper,
+    /// The sonar's mapper (echo evidence; nothing for a robot without rangers).
+    sonar: SonarMapper,
     planner: Planner,
     /// Costs keeping the squeeze radius, and the planning radius where
     /// there is room.
@@ -236,9 +239,12 @@ impl NavigatorBrain {
             ),
             goal,
             grid,
-            mapper: Mapper::new(&robot.sensors, &robot.rangers, soft),
+            mapper: Mapper::new(&robot.sensors, soft),
+            sonar: SonarMapper::new(&robot.rangers),
             planner: Planner::default(),
-            normal: CostTable::new(squeeze_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty),
+            normal: CostTable::new(squeeze_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty)
+                .with_echo(s.echo_weight)
+                .with_unknown(s.unknown_weight),
             tight: CostTable::new(tight_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty),
             plan: Plan::default(),
             follower: Follower::new(robot, s.kp, s.turn_in_place_rad, v_max, omega_max),
@@ -373,7 +379,9 @@ impl NavigatorBrain {
             start: [here.x, here.y],
             goal: [self.goal.x, self.goal.y],
             goal_radius_m: self.settings.goal_radius_m,
-            learn: true,
+            // Sonar evidence can fall, so costs learned with it would not
+            // stay lower bounds (see `super::sonar`).
+            learn: !self.ranged,
             avoid_blocked: true,
         };
         let Some(route) = self.planner.search(&mut self.grid, &self.normal, &query) else {
@@ -479,6 +487,7 @@ impl NavigatorBrain {
         let plan_mm = (self.plan_radius_m * 1000.0).round() as u8;
         let mut obstacles = vec![0u8; columns * rows];
         let mut known = vec![0u8; columns * rows];
+        let mut echoes = vec![0u8; columns * rows];
         for y in lo[1]..=hi[1] {
             for x in lo[0]..=hi[0] {
                 let Some(i) = g.interior_index_of([x, y]) else {
@@ -504,6 +513,7 @@ impl NavigatorBrain {
                 };
                 obstacles[cell] = obstacles[cell].max(o);
                 known[cell] = known[cell].max(seen);
+                echoes[cell] = echoes[cell].max(g.echo[i]);
             }
         }
         let origin = [lo[0] as f64 * g.cell_m, lo[1] as f64 * g.cell_m];
@@ -540,8 +550,30 @@ impl NavigatorBrain {
             importance: Importance::Primary,
             label: "map: obstacles, keep-out zone".into(),
         });
+        if echoes.iter().any(|&e| e > 0) {
+            out.push(Annotation {
+                frame: Frame::Odometry,
+                shape: Shape::Grid {
+                    origin,
+                    cell_m,
+                    columns,
+                    values: echoes,
+                },
+                style: Style {
+                    color: [150, 60, 190],
+                    width_px: 1.0,
+                    dashed: false,
+                },
+                importance: Importance::Detail,
+                label: "map: sonar echoes".into(),
+            });
+        }
     }
 }
+
+/// The route is replanned when the sonar evidence on it has risen by
+/// more than this since it was planned.
+const ECHO_REPLAN_RISE: u8 = 32;
 
 /// Driving straight out of a tight spot: at this fraction of the top
 /// speed...
@@ -613,25 +645,24 @@ impl Brain for NavigatorBrain {
             &self.perception,
             &mut self.new_points,
         );
-        if self.ranged {
-            self.mapper.integrate_sonar(
+        let heard = self.ranged
+            && self.sonar.integrate(
                 &mut self.grid,
                 &pose,
                 &self.ranges_m,
                 self.settings.sonar_trust_m,
-                &mut self.new_points,
             );
-        }
         self.mapper.visit(&mut self.grid, &pose);
 
         // Replan when the route is gone, blocked, left behind or used up.
         let radius = self.plan_radius_m;
         let empty = self.plan.is_empty();
         let blocked = !empty
-            && self
+            && (self
                 .new_points
                 .iter()
-                .any(|&p| self.plan.blocked_by(here, p, radius));
+                .any(|&p| self.plan.blocked_by(here, p, radius))
+                || heard && self.plan.echo_rose(&self.grid, here, ECHO_REPLAN_RISE));
         let mut replan = empty || blocked;
         if !replan {
             self.plan.advance(here, self.settings.waypoint_radius_m);

@@ -72,6 +72,10 @@ pub struct NavigatorSettings {
     pub budget_cap_m: f64,
     /// Seconds without progress before giving up.
     pub stall_s: f64,
+    /// The extra cost, in steps, of a cell of the greatest sonar evidence.
+    pub echo_weight: f64,
+    /// The extra cost, in steps, of a cell no sensor has seen.
+    pub unknown_weight: f64,
 }
 
 /// One parameter: its declaration and the setting it stands for.
@@ -219,10 +223,24 @@ const PARAMS: &[Param] = &[
         spec: spec("monitor.enabled", 1.0, 0.0, 1.0, "1", false, "1: a fault monitor watches the sensors and encoders and stops the robot with outcome `fault` when one fails (a sensor dead or stuck, an encoder that stops counting); 0: none."),
         field: |s| &mut s.fault_monitor,
     },
+    Param {
+        spec: spec("sonar.echo_weight", ECHO_WEIGHT, 0.0, 50.0, "1", true, "The extra cost, in steps, of a map cell of the greatest sonar evidence (many echoes' arcs crossed it, no cone did); it scales with the evidence. A soft cost: a route goes round what the sonar heard where it can, and through it where it must, and the verdict that the goal is out of reach never counts it. 0 ignores the echoes; a robot without rangers is not affected."),
+        field: |s| &mut s.echo_weight,
+    },
+    Param {
+        spec: spec("explore.unknown_weight", UNKNOWN_WEIGHT, 0.0, 5.0, "1", true, "The extra cost, in steps, of a map cell no sensor has seen: routes through what was seen free are preferred to as long a guess through the unknown by this fraction."),
+        field: |s| &mut s.unknown_weight,
+    },
 ];
 
+/// The default of `explore.unknown_weight`.
+const UNKNOWN_WEIGHT: f64 = 0.0;
+
+/// The default of `sonar.echo_weight`.
+const ECHO_WEIGHT: f64 = 4.0;
+
 /// The default of `sense.sonar_trust_m` (m).
-const SONAR_TRUST_M: f64 = 0.0;
+const SONAR_TRUST_M: f64 = 1.5;
 
 /// Every parameter's declaration, in order.
 pub(crate) static SPECS: LazyLock<Vec<ParamSpec>> =
@@ -272,6 +290,8 @@ impl NavigatorSettings {
             budget_per_m2: 0.0,
             budget_cap_m: 0.0,
             stall_s: 0.0,
+            echo_weight: 0.0,
+            unknown_weight: 0.0,
         }
     }
 }

@@ -60,6 +60,9 @@ pub(crate) struct Grid {
     /// A lower bound of each cell's cost to the goal learned by the
     /// planner (0: nothing learned).
     pub learned: Vec<u32>,
+    /// The sonar's evidence that something lies in the cell (0: none; see
+    /// `super::sonar`): a soft cost for the planner, never an obstacle.
+    pub echo: Vec<u8>,
     /// How many times a cell was first seen (only grows, even when the
     /// window forgets cells).
     pub seen_cells: u64,
@@ -85,6 +88,7 @@ impl Grid {
             flags: vec![0; n],
             nearness: vec![0; n],
             learned: vec![0; n],
+            echo: vec![0; n],
             seen_cells: 0,
             occupied_cells: 0,
             blocked_cells: 0,
@@ -200,6 +204,7 @@ impl Grid {
         }
         shift_layer(&mut self.flags, self.side, shift);
         shift_layer(&mut self.nearness, self.side, shift);
+        shift_layer(&mut self.echo, self.side, shift);
         self.learned.fill(0);
         self.origin = new_origin;
         let s = self.side as i64 - 2;

@@ -22,7 +22,7 @@
 use super::grid::{walk_segment, Grid, OCCUPIED, SEEN, VISITED};
 use crate::controllers::Perception;
 use crate::geometry::Pose;
-use crate::hal::{RangerPlacement, SensorPlacement};
+use crate::hal::SensorPlacement;
 use nalgebra::Vector2;
 
 /// The largest clearance the map resolves (m): clearances are stored in
@@ -46,11 +46,6 @@ const TRAIL_STEP_M: f64 = 0.006;
 #[derive(Debug, Clone)]
 pub(crate) struct Mapper {
     beams: Vec<Beam>,
-    /// Each ultrasonic ranger's beam: the axis of its cone.
-    sonar: Vec<Beam>,
-    /// The nearest distance a ranger reads (m), one per ranger: an echo
-    /// there may come from anything nearer.
-    sonar_min_m: Vec<f64>,
     /// Each beam's hit on the last step, if it hit (odometry frame).
     last_hits: Vec<Option<[f64; 2]>>,
     /// An obstacle point lowers the clearance of cells up to this far (m).
@@ -58,8 +53,6 @@ pub(crate) struct Mapper {
     /// Where the beams were last traced.
     traced_at: Pose,
     never_traced: bool,
-    /// Whether the last [`Mapper::integrate`] traced its beams.
-    traced_last: bool,
 }
 
 /// One sensor's beam on the robot.
@@ -72,19 +65,11 @@ struct Beam {
 }
 
 impl Mapper {
-    /// A mapper for these sensors and rangers, whose obstacle points
-    /// count for clearances up to `reach_m` (at most [`MAX_REACH_M`]).
-    pub fn new(sensors: &[SensorPlacement], rangers: &[RangerPlacement], reach_m: f64) -> Self {
+    /// A mapper for these sensors, whose obstacle points count for
+    /// clearances up to `reach_m` (at most [`MAX_REACH_M`]). (The sonar
+    /// has its own: [`super::sonar`].)
+    pub fn new(sensors: &[SensorPlacement], reach_m: f64) -> Self {
         Mapper {
-            sonar: rangers
-                .iter()
-                .map(|r| Beam {
-                    at: [r.x_m, r.y_m],
-                    rotation: [r.heading_rad.cos(), r.heading_rad.sin()],
-                    range_m: r.max_range_m,
-                })
-                .collect(),
-            sonar_min_m: rangers.iter().map(|r| r.min_range_m).collect(),
             last_hits: vec![None; sensors.len()],
             beams: sensors
                 .iter()
@@ -97,7 +82,6 @@ impl Mapper {
             reach_m: reach_m.clamp(0.0, MAX_REACH_M),
             traced_at: Pose::default(),
             never_traced: true,
-            traced_last: false,
         }
     }
 
@@ -121,7 +105,6 @@ impl Mapper {
             self.traced_at = *pose;
             self.never_traced = false;
         }
-        self.traced_last = trace;
         let (s, c) = pose.theta.sin_cos();
         let beams = self
             .beams
@@ -159,53 +142,6 @@ impl Mapper {
                         }
                     }
                 }
-            }
-        }
-    }
-
-    /// Folds one loop's sonar ranges (one per ranger, as
-    /// [`RangeSensors`](crate::hal::RangeSensors) reads them), sensed at
-    /// `pose`, into `grid`, each ranger as one beam along the axis of its
-    /// cone. An echo within `trust_m` puts an obstacle point on the axis
-    /// at its distance, and the cells before it are seen; no echo within
-    /// `trust_m` (or the ranger's range, if shorter) marks the cells out
-    /// to there seen. An echo at the ranger's minimum range says only
-    /// that something is that near or nearer, so it maps nothing: the
-    /// infrared sensors cover that. Beams are traced when
-    /// [`Mapper::integrate`] last traced the infrared ones, so call it
-    /// after that on the same step.
-    pub fn integrate_sonar(
-        &mut self,
-        grid: &mut Grid,
-        pose: &Pose,
-        ranges_m: &[f64],
-        trust_m: f64,
-        new_points: &mut Vec<Vector2<f64>>,
-    ) {
-        let trace = self.traced_last;
-        let (s, c) = pose.theta.sin_cos();
-        for ((beam, &min_m), &d) in self.sonar.iter().zip(&self.sonar_min_m).zip(ranges_m) {
-            if d.is_nan() || d <= min_m {
-                continue;
-            }
-            let from = [
-                c * beam.at[0] - s * beam.at[1] + pose.x,
-                s * beam.at[0] + c * beam.at[1] + pose.y,
-            ];
-            let [bc, bs] = beam.rotation;
-            let dir = [c * bc - s * bs, s * bc + c * bs];
-            let trusted = trust_m.min(beam.range_m);
-            let echo = d <= trusted;
-            if trace {
-                let length = if echo { d } else { trusted };
-                trace_seen(grid, from, dir, length, echo);
-            }
-            if echo {
-                self.add_point(
-                    grid,
-                    [from[0] + dir[0] * d, from[1] + dir[1] * d],
-                    new_points,
-                );
             }
         }
     }
@@ -323,7 +259,7 @@ mod tests {
     #[test]
     fn a_hit_puts_a_point_and_clearances_around_it() {
         let robot = RobotDescription::khepera_iii();
-        let mut mapper = Mapper::new(&robot.sensors, &robot.rangers, 0.2);
+        let mut mapper = Mapper::new(&robot.sensors, 0.2);
         let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
         let mut d = vec![0.2; 9];
         // Sensor 3 (13° left, at (0.070, 0.017)) sees something 0.1 m away.
@@ -373,7 +309,7 @@ mod tests {
     #[test]
     fn beams_mark_what_they_cross_as_seen_and_never_clear_an_obstacle() {
         let robot = RobotDescription::khepera_iii();
-        let mut mapper = Mapper::new(&robot.sensors, &robot.rangers, 0.2);
+        let mut mapper = Mapper::new(&robot.sensors, 0.2);
         let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
         let mut points = Vec::new();
         mapper.integrate(

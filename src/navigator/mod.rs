@@ -73,6 +73,7 @@ mod mapping;
 mod path;
 mod planner;
 mod sensing;
+mod sonar;
 mod termination;
 
 pub use brain::{NavState, NavigatorBrain, NavigatorStats};

@@ -20,6 +20,9 @@ pub(crate) struct Plan {
     /// For each segment `k` (from waypoint `k` to `k + 1`): the smallest
     /// clearance of the cells it crosses (mm, 255 = none within reach).
     pub clearance_mm: Vec<u8>,
+    /// For each segment: the greatest sonar evidence of the cells it
+    /// crossed when it was planned.
+    pub echo: Vec<u8>,
     /// The waypoint being driven to.
     pub next: usize,
     /// Whether the route leaves the map window (the goal lies beyond it).
@@ -27,6 +30,7 @@ pub(crate) struct Plan {
     /// Scratch: the chain's points and clearances.
     points: Vec<Vector2<f64>>,
     clearances: Vec<u8>,
+    echoes: Vec<u8>,
 }
 
 impl Plan {
@@ -34,6 +38,7 @@ impl Plan {
     pub fn clear(&mut self) {
         self.waypoints.clear();
         self.clearance_mm.clear();
+        self.echo.clear();
         self.next = 0;
         self.leaves_window = false;
     }
@@ -69,14 +74,17 @@ impl Plan {
     ) {
         self.clear();
         self.leaves_window = leaves_window;
-        let (points, clearances) = (&mut self.points, &mut self.clearances);
+        let (points, clearances, echoes) =
+            (&mut self.points, &mut self.clearances, &mut self.echoes);
         points.clear();
         clearances.clear();
+        echoes.clear();
         for (k, &i) in cells.iter().enumerate() {
             let i = i as usize;
             let c = grid.centre_of(grid.cell_at(i));
             points.push(if k == 0 { start } else { Vector2::from(c) });
             clearances.push(grid.clearance_mm(i));
+            echoes.push(grid.echo[i]);
         }
         if points.is_empty() {
             return;
@@ -86,6 +94,7 @@ impl Plan {
         if leaves_window || points.len() == 1 {
             points.push(goal);
             clearances.push(255);
+            echoes.push(0);
         } else if grid.cell_at(cells[last] as usize) == goal_cell {
             // The route ends in the goal's own cell: end on the goal itself.
             points[last] = goal;
@@ -101,7 +110,10 @@ impl Plan {
                 .min()
                 .unwrap_or(255)
                 .min(prefer_mm);
+            // Nor through louder sonar echoes than the cells it replaces.
+            let heard = echoes[i..=j].iter().copied().max().unwrap_or(0);
             segment_clearance_mm(grid, points[i], points[j]) >= need
+                && segment_echo(grid, points[i], points[j]) <= heard.max(QUIET_ECHO)
         };
         let mut i = 0;
         self.waypoints.push(points[0]);
@@ -133,6 +145,7 @@ impl Plan {
             self.waypoints.push(points[good]);
             self.clearance_mm
                 .push(segment_clearance_mm(grid, points[i], points[good]));
+            self.echo.push(segment_echo(grid, points[i], points[good]));
             i = good;
         }
         self.next = 1;
@@ -181,6 +194,20 @@ impl Plan {
         }
     }
 
+    /// Whether the sonar evidence on what remains of the route, for a
+    /// robot at `at`, has risen by more than `rise` above what it was when
+    /// the route was planned, on some segment.
+    pub fn echo_rose(&self, grid: &Grid, at: Vector2<f64>, rise: u8) -> bool {
+        if self.is_empty() {
+            return false;
+        }
+        let k0 = self.next.max(1) - 1;
+        let risen = |k: usize, a: Vector2<f64>| {
+            segment_echo(grid, a, self.waypoints[k + 1]) > self.echo[k].saturating_add(rise)
+        };
+        risen(k0, at) || (k0 + 1..self.waypoints.len() - 1).any(|k| risen(k, self.waypoints[k]))
+    }
+
     /// Whether obstacle point `p`, just mapped, blocks what remains of the
     /// route for a robot at `at`: it lies nearer than `radius_m` to it (or,
     /// on a segment planned nearer than that, nearer than the segment's
@@ -197,6 +224,22 @@ impl Plan {
         (self.next.max(1)..self.waypoints.len() - 1)
             .any(|k| distance_to_segment(self.waypoints[k], self.waypoints[k + 1], p) < limit(k))
     }
+}
+
+/// Sonar evidence this low does not keep a shortcut out.
+const QUIET_ECHO: u8 = 16;
+
+/// The greatest sonar evidence of the cells the segment from `a` to `b`
+/// crosses; cells beyond the window count as quiet.
+pub(crate) fn segment_echo(grid: &Grid, a: Vector2<f64>, b: Vector2<f64>) -> u8 {
+    let mut most = 0u8;
+    walk_segment(grid.cell_m, [a.x, a.y], [b.x, b.y], |c| {
+        if let Some(i) = grid.interior_index_of(c) {
+            most = most.max(grid.echo[i]);
+        }
+        true
+    });
+    most
 }
 
 /// The smallest clearance (mm) of the cells the segment from `a` to `b`

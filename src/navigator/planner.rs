@@ -23,8 +23,11 @@
 //! below the *hard* radius a cell is not entered, except by a step that
 //! does not bring the robot nearer an obstacle (so a robot that finds
 //! itself too close can always plan its way out, and never deeper in).
+//! A cell the sonar has heard echoes from costs more again, in proportion
+//! to the evidence (`super::sonar`): a soft cost, which never keeps a
+//! route out and so never changes whether there is one.
 
-use super::grid::{floor_i64, Grid, BLOCKED};
+use super::grid::{floor_i64, Grid, BLOCKED, SEEN, VISITED};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -48,6 +51,11 @@ pub(crate) struct CostTable {
     /// `[straight, diagonal]` step costs by clearance (mm); `None` below `hard_mm`.
     steps: Vec<Option<[u32; 2]>>,
     escape: [u32; 2],
+    /// `[straight, diagonal]` extra cost of a cell of the greatest sonar
+    /// evidence (255); it scales with the cell's evidence.
+    echo: [u32; 2],
+    /// `[straight, diagonal]` extra cost of a cell no sensor has seen.
+    unknown: [u32; 2],
 }
 
 impl CostTable {
@@ -86,7 +94,25 @@ impl CostTable {
                 cost(STRAIGHT, ESCAPE_PENALTY + soft_weight),
                 cost(DIAGONAL, ESCAPE_PENALTY + soft_weight),
             ],
+            echo: [0, 0],
+            unknown: [0, 0],
         }
+    }
+
+    /// The same table, with a cell no sensor has seen costing `weight`
+    /// steps more than a seen one.
+    pub fn with_unknown(mut self, weight: f64) -> Self {
+        let extra = |base: u32| (base as f64 * weight.max(0.0)).round() as u32;
+        self.unknown = [extra(STRAIGHT), extra(DIAGONAL)];
+        self
+    }
+
+    /// The same table, with a cell of the greatest sonar evidence costing
+    /// `weight` steps more (a soft cost: it never keeps a route out).
+    pub fn with_echo(mut self, weight: f64) -> Self {
+        let extra = |base: u32| (base as f64 * weight.max(0.0)).round() as u32;
+        self.echo = [extra(STRAIGHT), extra(DIAGONAL)];
+        self
     }
 }
 
@@ -391,7 +417,12 @@ impl Planner {
                     Some(c) => c[diagonal],
                     None if there >= here => costs.escape[diagonal],
                     None => continue,
-                };
+                } + ((costs.echo[diagonal] * grid.echo[j] as u32) >> 8)
+                    + if grid.flags[j] & (SEEN | VISITED) == 0 {
+                        costs.unknown[diagonal]
+                    } else {
+                        0
+                    };
                 let ng = g.saturating_add(step).min(MAX_G);
                 let v = self.visits[j];
                 if visit::stamp(v) != gen || ng < visit::g(v) {
