@@ -76,6 +76,11 @@ pub struct NavigatorSettings {
     pub echo_weight: f64,
     /// The extra cost, in steps, of a cell no sensor has seen.
     pub unknown_weight: f64,
+    /// How far beyond what was seen a straight wall is taken to go on (m).
+    pub wall_extend_m: f64,
+    /// The extra cost, in steps, of an unknown cell a seen wall surely
+    /// continues through.
+    pub wall_weight: f64,
 }
 
 /// One parameter: its declaration and the setting it stands for.
@@ -231,7 +236,20 @@ const PARAMS: &[Param] = &[
         spec: spec("explore.unknown_weight", UNKNOWN_WEIGHT, 0.0, 5.0, "1", true, "The extra cost, in steps, of a map cell no sensor has seen: routes through what was seen free are preferred to as long a guess through the unknown by this fraction."),
         field: |s| &mut s.unknown_weight,
     },
+    Param {
+        spec: spec("explore.wall_extend_m", WALL_EXTEND_M, 0.0, 2.0, "m", true, "A straight stretch of mapped wall is taken to go on this far beyond its last seen point, into cells no sensor has seen (not past an end seen free or a corner); 0: no such prior."),
+        field: |s| &mut s.wall_extend_m,
+    },
+    Param {
+        spec: spec("explore.wall_weight", WALL_WEIGHT, 0.0, 100.0, "1", true, "The extra cost, in steps, of an unknown cell on a wall's extension right at its last seen point, falling to 0 at `explore.wall_extend_m`: routes go round the end of a wall that was seen rather than guess through where it probably goes on. A soft cost: the verdict that the goal is out of reach never counts it."),
+        field: |s| &mut s.wall_weight,
+    },
 ];
+
+/// The default of `explore.wall_extend_m` (m).
+const WALL_EXTEND_M: f64 = 0.0;
+/// The default of `explore.wall_weight`.
+const WALL_WEIGHT: f64 = 20.0;
 
 /// The default of `explore.unknown_weight`.
 const UNKNOWN_WEIGHT: f64 = 0.0;
@@ -292,6 +310,8 @@ impl NavigatorSettings {
             stall_s: 0.0,
             echo_weight: 0.0,
             unknown_weight: 0.0,
+            wall_extend_m: 0.0,
+            wall_weight: 0.0,
         }
     }
 }

@@ -63,6 +63,10 @@ pub(crate) struct Grid {
     /// The sonar's evidence that something lies in the cell (0: none; see
     /// `super::sonar`): a soft cost for the planner, never an obstacle.
     pub echo: Vec<u8>,
+    /// How likely a wall seen nearby continues through the cell (0: no
+    /// reason to think so; see `super::walls`): a soft cost for the
+    /// planner while the cell is unknown.
+    pub prior: Vec<u8>,
     /// How many times a cell was first seen (only grows, even when the
     /// window forgets cells).
     pub seen_cells: u64,
@@ -89,6 +93,7 @@ impl Grid {
             nearness: vec![0; n],
             learned: vec![0; n],
             echo: vec![0; n],
+            prior: vec![0; n],
             seen_cells: 0,
             occupied_cells: 0,
             blocked_cells: 0,
@@ -151,6 +156,15 @@ impl Grid {
         255 - self.nearness[i]
     }
 
+    /// How loud the soft evidence against driving through cell `i` is:
+    /// the sonar's echoes, and while no sensor has seen the cell, the
+    /// prior that a wall continues through it.
+    #[inline]
+    pub fn soft_level(&self, i: usize) -> u8 {
+        let unknown = self.flags[i] & (SEEN | VISITED) == 0;
+        self.echo[i].max(if unknown { self.prior[i] } else { 0 })
+    }
+
     /// Records an obstacle point `d_mm` millimetres from cell `i`'s centre.
     /// Returns whether the cell's clearance fell.
     #[inline]
@@ -205,6 +219,7 @@ impl Grid {
         shift_layer(&mut self.flags, self.side, shift);
         shift_layer(&mut self.nearness, self.side, shift);
         shift_layer(&mut self.echo, self.side, shift);
+        shift_layer(&mut self.prior, self.side, shift);
         self.learned.fill(0);
         self.origin = new_origin;
         let s = self.side as i64 - 2;

@@ -75,6 +75,7 @@ mod planner;
 mod sensing;
 mod sonar;
 mod termination;
+mod walls;
 
 pub use brain::{NavState, NavigatorBrain, NavigatorStats};
 pub use config::NavigatorSettings;

@@ -56,6 +56,9 @@ pub(crate) struct CostTable {
     echo: [u32; 2],
     /// `[straight, diagonal]` extra cost of a cell no sensor has seen.
     unknown: [u32; 2],
+    /// `[straight, diagonal]` extra cost of an unknown cell a wall surely
+    /// continues through (255); it scales with the prior.
+    prior: [u32; 2],
 }
 
 impl CostTable {
@@ -96,7 +99,16 @@ impl CostTable {
             ],
             echo: [0, 0],
             unknown: [0, 0],
+            prior: [0, 0],
         }
+    }
+
+    /// The same table, with an unknown cell that a seen wall surely
+    /// continues through costing `weight` steps more (a soft cost).
+    pub fn with_prior(mut self, weight: f64) -> Self {
+        let extra = |base: u32| (base as f64 * weight.max(0.0)).round() as u32;
+        self.prior = [extra(STRAIGHT), extra(DIAGONAL)];
+        self
     }
 
     /// The same table, with a cell no sensor has seen costing `weight`
@@ -420,6 +432,7 @@ impl Planner {
                 } + ((costs.echo[diagonal] * grid.echo[j] as u32) >> 8)
                     + if grid.flags[j] & (SEEN | VISITED) == 0 {
                         costs.unknown[diagonal]
+                            + ((costs.prior[diagonal] * grid.prior[j] as u32) >> 8)
                     } else {
                         0
                     };

@@ -159,10 +159,10 @@ fn lay_cone(
             let d = d2.sqrt();
             match echo {
                 Some(r) if d >= r - band => {
-                    grid.echo[i] = grid.echo[i].saturating_add(ARC_RISE);
+                    grid.echo[i] = grid.echo[i].saturating_add(tune("ARC", ARC_RISE));
                 }
                 _ => {
-                    grid.echo[i] = grid.echo[i].saturating_sub(CONE_FALL);
+                    grid.echo[i] = grid.echo[i].saturating_sub(tune("FALL", CONE_FALL));
                     let cell = [grid.origin[0] + x, grid.origin[1] + y];
                     grid.mark(i, cell, SEEN);
                 }
@@ -185,25 +185,27 @@ mod tests {
         // the others nothing.
         let ranges = [f64::INFINITY, f64::INFINITY, 1.0, f64::INFINITY, f64::INFINITY];
         assert!(mapper.integrate(&mut grid, &Pose::default(), &ranges, 1.5));
-        let level = |p: [f64; 2]| grid.echo[grid.interior_index_of(grid.cell_of(p)).unwrap()];
+        fn level_at(grid: &Grid, p: [f64; 2]) -> u8 {
+            grid.echo[grid.interior_index_of(grid.cell_of(p)).unwrap()]
+        }
         // On the axis at the echo, and off the axis on its arc.
-        assert_eq!(level([1.07, 0.0]), ARC_RISE);
+        assert_eq!(level_at(&grid, [1.07, 0.0]), ARC_RISE);
         let a = 12f64.to_radians();
-        assert_eq!(level([0.07 + a.cos(), a.sin()]), ARC_RISE);
+        assert_eq!(level_at(&grid, [0.07 + a.cos(), a.sin()]), ARC_RISE);
         // Not beyond the arc nor outside the cone.
-        assert_eq!(level([1.3, 0.0]), 0);
-        assert_eq!(level([0.07 + 1.0 * 0.8, 0.6]), 0);
+        assert_eq!(level_at(&grid, [1.3, 0.0]), 0);
+        assert_eq!(level_at(&grid, [0.07 + 1.0 * 0.8, 0.6]), 0);
         // The cone before the arc is seen.
         let before = grid.interior_index_of(grid.cell_of([0.6, 0.05])).unwrap();
         assert!(grid.flags[before] & SEEN != 0);
         // Standing still, the same echo is not counted again...
         assert!(!mapper.integrate(&mut grid, &Pose::default(), &ranges, 1.5));
-        assert_eq!(level([1.07, 0.0]), ARC_RISE);
+        assert_eq!(level_at(&grid, [1.07, 0.0]), ARC_RISE);
         // ...and seen from nearer with nothing there, the arc's cell falls.
         let nearer = Pose::new(0.1, 0.0, 0.0);
         let none = [f64::INFINITY; 5];
         assert!(mapper.integrate(&mut grid, &nearer, &none, 1.5));
-        assert_eq!(level([1.07, 0.0]), ARC_RISE - CONE_FALL);
+        assert_eq!(level_at(&grid, [1.07, 0.0]), ARC_RISE - CONE_FALL);
     }
 
     #[test]
@@ -218,4 +220,8 @@ mod tests {
         let far = grid.interior_index_of(grid.cell_of([0.9, 0.0])).unwrap();
         assert!(grid.flags[far] & SEEN != 0);
     }
+}
+
+fn tune(k: &str, d: u8) -> u8 {
+    std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d)
 }
