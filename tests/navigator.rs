@@ -282,11 +282,18 @@ fn the_guard_keeps_the_classic_from_colliding_where_it_does_alone() {
     assert_eq!(collided_alone, 4, "these are maps the classic collides on");
 }
 
-/// The navigator's map after `steps` control steps of `robot` facing a
+/// The navigator's map after three control steps of `robot` facing a
 /// wall whose near face is 0.5 m ahead (beyond the infrared range, within
-/// the sonar's), its rangers offered to the brain or not: the obstacle
-/// layer of the map's annotation (255 where a cell holds a point).
-fn mapped_ahead(robot: RobotDescription, sonar_trust_m: f64, offer_rangers: bool) -> Vec<u8> {
+/// the sonar's), its rangers offered to the brain or not: the layer of the
+/// map's annotation whose label starts with `layer` (`obstacles`: 255
+/// where a cell holds a point; `sonar echoes`: the echo evidence), empty
+/// when there is none.
+fn mapped_ahead(
+    robot: RobotDescription,
+    sonar_trust_m: f64,
+    offer_rangers: bool,
+    layer: &str,
+) -> Vec<u8> {
     let map = parse(&format!(
         "start = [0.0, 0.0, 0.0]\ngoal = [2.0, 0.0]\n{}",
         rect(0.55, 0.0, 0.1, 1.0)
@@ -317,40 +324,49 @@ fn mapped_ahead(robot: RobotDescription, sonar_trust_m: f64, offer_rangers: bool
     }
     let mut notes = Vec::new();
     brain.annotations(&mut notes);
+    let label = format!("map: {layer}");
     notes
         .into_iter()
-        .find(|a| a.label.starts_with("map: obstacles"))
+        .find(|a| a.label.starts_with(&label))
         .map(|a| match a.shape {
             Shape::Grid { values, .. } => values,
-            _ => unreachable!("the obstacle map is a grid"),
+            _ => unreachable!("the map's layers are grids"),
         })
         .unwrap_or_default()
 }
 
 #[test]
-fn a_khepera_iv_maps_what_its_sonar_sees_beyond_infrared_range() {
+fn a_khepera_iv_hears_with_its_sonar_what_lies_beyond_infrared_range() {
+    let heard = |v: &[u8]| v.iter().filter(|&&x| x > 0).count();
     let occupied = |v: &[u8]| v.iter().filter(|&&x| x == 255).count();
     let k4 = RobotDescription::khepera_iv();
-    // With the sonar trusted to 0.6 m, the wall 0.5 m ahead is in the map...
-    let seen = mapped_ahead(k4.clone(), 0.6, true);
-    assert!(occupied(&seen) > 0, "the sonar's echo is mapped");
-    // ...and not when the robot does not offer its rangers, nor when the
-    // sonar is trusted less than the wall is far, nor by default: the
-    // infrared sensors alone do not reach it.
-    assert_eq!(occupied(&mapped_ahead(k4.clone(), 0.6, false)), 0);
-    assert_eq!(occupied(&mapped_ahead(k4.clone(), 0.4, true)), 0);
+    // By default (and trusted to 0.6 m), the wall 0.5 m ahead raises the
+    // echo evidence, and puts no obstacle point in the map: an echo is a
+    // soft cost, never an obstacle.
+    let trust = NavigatorSettings::default().sonar_trust_m;
+    assert!(trust >= 0.6, "{trust}");
+    for t in [0.6, trust] {
+        assert!(
+            heard(&mapped_ahead(k4.clone(), t, true, "sonar echoes")) > 0,
+            "{t}"
+        );
+        assert_eq!(
+            occupied(&mapped_ahead(k4.clone(), t, true, "obstacles")),
+            0,
+            "{t}"
+        );
+    }
+    // Not when the robot does not offer its rangers, nor when the sonar
+    // is trusted less than the wall is far.
     assert_eq!(
-        occupied(&mapped_ahead(
-            k4,
-            NavigatorSettings::default().sonar_trust_m,
-            true
-        )),
+        heard(&mapped_ahead(k4.clone(), 0.6, false, "sonar echoes")),
         0
     );
+    assert_eq!(heard(&mapped_ahead(k4, 0.4, true, "sonar echoes")), 0);
     // A robot without rangers maps the same whether or not it is asked.
     let k3 = RobotDescription::khepera_iii();
     assert_eq!(
-        mapped_ahead(k3.clone(), 0.6, true),
-        mapped_ahead(k3, 0.6, false)
+        mapped_ahead(k3.clone(), 0.6, true, "obstacles"),
+        mapped_ahead(k3, 0.6, false, "obstacles")
     );
 }

@@ -11,7 +11,6 @@ use super::path::Plan;
 use super::planner::{CostTable, Planner, Query};
 use super::sensing::IrInterpretation;
 use super::sonar::SonarMapper;
-use super::walls::WallPrior;
 use super::termination::{GiveUp, Progress, Watchdog};
 use crate::brain::{
     Annotation, Brain, BrainError, BrainRobot, BrainSetup, ClearanceGuard, Frame, GuardSettings,
@@ -140,8 +139,6 @@ pub struct NavigatorBrain {
     mapper: Mapper,
     /// The sonar's mapper (echo evidence; nothing for a robot without rangers).
     sonar: SonarMapper,
-    /// Where walls seen so far probably go on.
-    walls: WallPrior,
     planner: Planner,
     /// Costs keeping the squeeze radius, and the planning radius where
     /// there is room.
@@ -244,14 +241,9 @@ impl NavigatorBrain {
             grid,
             mapper: Mapper::new(&robot.sensors, soft),
             sonar: SonarMapper::new(&robot.rangers),
-            walls: WallPrior {
-                extend_m: s.wall_extend_m,
-            },
             planner: Planner::default(),
             normal: CostTable::new(squeeze_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty)
-                .with_echo(s.echo_weight)
-                .with_unknown(s.unknown_weight)
-                .with_prior(s.wall_weight),
+                .with_echo(s.echo_weight),
             tight: CostTable::new(tight_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty),
             plan: Plan::default(),
             follower: Follower::new(robot, s.kp, s.turn_in_place_rad, v_max, omega_max),
@@ -660,7 +652,6 @@ impl Brain for NavigatorBrain {
                 self.settings.sonar_trust_m,
             );
         self.mapper.visit(&mut self.grid, &pose);
-        self.walls.extend(&mut self.grid, &self.new_points);
 
         // Replan when the route is gone, blocked, left behind or used up.
         let radius = self.plan_radius_m;

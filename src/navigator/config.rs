@@ -10,7 +10,8 @@ use std::sync::LazyLock;
 pub struct NavigatorSettings {
     /// IR hits farther than this count as nothing (m).
     pub ir_trust_m: f64,
-    /// Sonar hits farther than this count as nothing seen out to here (m).
+    /// Sonar echoes within this count as evidence; farther ones, as
+    /// nothing out to here (m).
     pub sonar_trust_m: f64,
     /// The IR noise expected before any is measured, as a fraction of a
     /// sensor's reading span.
@@ -74,13 +75,6 @@ pub struct NavigatorSettings {
     pub stall_s: f64,
     /// The extra cost, in steps, of a cell of the greatest sonar evidence.
     pub echo_weight: f64,
-    /// The extra cost, in steps, of a cell no sensor has seen.
-    pub unknown_weight: f64,
-    /// How far beyond what was seen a straight wall is taken to go on (m).
-    pub wall_extend_m: f64,
-    /// The extra cost, in steps, of an unknown cell a seen wall surely
-    /// continues through.
-    pub wall_weight: f64,
 }
 
 /// One parameter: its declaration and the setting it stands for.
@@ -217,7 +211,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.ir_trust_m,
     },
     Param {
-        spec: spec("sense.sonar_trust_m", SONAR_TRUST_M, 0.0, 2.0, "m", true, "A sonar echo farther than this counts as nothing seen out to here: a ranger reports the nearest object anywhere in its cone, which the map puts on the cone's axis, so the farther the echo, the farther to the side of it the object may really be. 0 ignores the sonar; a robot without rangers is not affected."),
+        spec: spec("sense.sonar_trust_m", SONAR_TRUST_M, 0.0, 2.0, "m", true, "A sonar echo within this raises the evidence that something lies on its arc (the cone's width at its range) and lowers it in the cone before; an echo farther than this, or none, lowers it in the cone out to here. The evidence is a soft cost (`sonar.echo_weight`), never an obstacle: a ranger reports the nearest object anywhere in its cone, so the farther the echo, the wider the arc it may lie on. 0 ignores the sonar; a robot without rangers is not affected."),
         field: |s| &mut s.sonar_trust_m,
     },
     Param {
@@ -232,27 +226,7 @@ const PARAMS: &[Param] = &[
         spec: spec("sonar.echo_weight", ECHO_WEIGHT, 0.0, 50.0, "1", true, "The extra cost, in steps, of a map cell of the greatest sonar evidence (many echoes' arcs crossed it, no cone did); it scales with the evidence. A soft cost: a route goes round what the sonar heard where it can, and through it where it must, and the verdict that the goal is out of reach never counts it. 0 ignores the echoes; a robot without rangers is not affected."),
         field: |s| &mut s.echo_weight,
     },
-    Param {
-        spec: spec("explore.unknown_weight", UNKNOWN_WEIGHT, 0.0, 5.0, "1", true, "The extra cost, in steps, of a map cell no sensor has seen: routes through what was seen free are preferred to as long a guess through the unknown by this fraction."),
-        field: |s| &mut s.unknown_weight,
-    },
-    Param {
-        spec: spec("explore.wall_extend_m", WALL_EXTEND_M, 0.0, 2.0, "m", true, "A straight stretch of mapped wall is taken to go on this far beyond its last seen point, into cells no sensor has seen (not past an end seen free or a corner); 0: no such prior."),
-        field: |s| &mut s.wall_extend_m,
-    },
-    Param {
-        spec: spec("explore.wall_weight", WALL_WEIGHT, 0.0, 100.0, "1", true, "The extra cost, in steps, of an unknown cell on a wall's extension right at its last seen point, falling to 0 at `explore.wall_extend_m`: routes go round the end of a wall that was seen rather than guess through where it probably goes on. A soft cost: the verdict that the goal is out of reach never counts it."),
-        field: |s| &mut s.wall_weight,
-    },
 ];
-
-/// The default of `explore.wall_extend_m` (m).
-const WALL_EXTEND_M: f64 = 0.0;
-/// The default of `explore.wall_weight`.
-const WALL_WEIGHT: f64 = 20.0;
-
-/// The default of `explore.unknown_weight`.
-const UNKNOWN_WEIGHT: f64 = 0.0;
 
 /// The default of `sonar.echo_weight`.
 const ECHO_WEIGHT: f64 = 4.0;
@@ -309,9 +283,6 @@ impl NavigatorSettings {
             budget_cap_m: 0.0,
             stall_s: 0.0,
             echo_weight: 0.0,
-            unknown_weight: 0.0,
-            wall_extend_m: 0.0,
-            wall_weight: 0.0,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The map's storage: a fixed-size square window of cells in the odometry
 //! frame, which scrolls with the robot.
 //!
-//! Each cell holds three things:
+//! Each cell holds four things:
 //! - flags: an obstacle point fell in it ([`OCCUPIED`]), a sensor beam
 //!   crossed it ([`SEEN`]), the robot's centre passed over it
 //!   ([`VISITED`]), the robot got stuck trying to get through it
@@ -10,13 +10,15 @@
 //!   cell's centre to the nearest obstacle point, when that is below
 //!   255 mm, else 0 (so a fresh, zeroed cell is "nothing near");
 //! - a learned lower bound of its cost to the goal, for the planner
-//!   (`0` = nothing learned).
+//!   (`0` = nothing learned);
+//! - the sonar's evidence that something lies in it (`0` = none), a soft
+//!   cost for the planner (`super::sonar`).
 //!
 //! The window is `side × side` cells; the outermost ring of cells (the
 //! *frame*) is never mapped or entered, so that a cell's eight neighbours
-//! are always in the window. Memory is fixed at construction (about 6 bytes a
+//! are always in the window. Memory is fixed at construction (7 bytes a
 //! cell, plus the planner's 9): the default 512-cell window of 0.025 m
-//! cells covers 12.8 m × 12.8 m in 3.9 MB. When the robot comes within a
+//! cells covers 12.8 m × 12.8 m in 4.2 MB. When the robot comes within a
 //! quarter of the window of its edge, the window moves (by whole cells)
 //! so that it is centred between the robot and the goal again; what falls
 //! off is forgotten (obstacles the robot left behind more than half a
@@ -63,10 +65,6 @@ pub(crate) struct Grid {
     /// The sonar's evidence that something lies in the cell (0: none; see
     /// `super::sonar`): a soft cost for the planner, never an obstacle.
     pub echo: Vec<u8>,
-    /// How likely a wall seen nearby continues through the cell (0: no
-    /// reason to think so; see `super::walls`): a soft cost for the
-    /// planner while the cell is unknown.
-    pub prior: Vec<u8>,
     /// How many times a cell was first seen (only grows, even when the
     /// window forgets cells).
     pub seen_cells: u64,
@@ -93,7 +91,6 @@ impl Grid {
             nearness: vec![0; n],
             learned: vec![0; n],
             echo: vec![0; n],
-            prior: vec![0; n],
             seen_cells: 0,
             occupied_cells: 0,
             blocked_cells: 0,
@@ -156,15 +153,6 @@ impl Grid {
         255 - self.nearness[i]
     }
 
-    /// How loud the soft evidence against driving through cell `i` is:
-    /// the sonar's echoes, and while no sensor has seen the cell, the
-    /// prior that a wall continues through it.
-    #[inline]
-    pub fn soft_level(&self, i: usize) -> u8 {
-        let unknown = self.flags[i] & (SEEN | VISITED) == 0;
-        self.echo[i].max(if unknown { self.prior[i] } else { 0 })
-    }
-
     /// Records an obstacle point `d_mm` millimetres from cell `i`'s centre.
     /// Returns whether the cell's clearance fell.
     #[inline]
@@ -219,7 +207,6 @@ impl Grid {
         shift_layer(&mut self.flags, self.side, shift);
         shift_layer(&mut self.nearness, self.side, shift);
         shift_layer(&mut self.echo, self.side, shift);
-        shift_layer(&mut self.prior, self.side, shift);
         self.learned.fill(0);
         self.origin = new_origin;
         let s = self.side as i64 - 2;

@@ -14,17 +14,23 @@
 //!    every cell within reach of it. The map is a fixed window of cells
 //!    that follows the robot; obstacles are remembered out of sensor range
 //!    and never erased, and the cells the robot drove over are marked.
+//!    A robot with sonar (`sonar.rs`) also keeps, per cell, the evidence
+//!    of its echoes: each echo raises it on the arc at its range and
+//!    lowers it in the cone before; never an obstacle point.
 //! 3. **Planning** (`planner.rs`, `path.rs`): A* over the window, unknown
 //!    cells free, costs rising near obstacles, with the costs to the goal
 //!    learned by earlier searches as heuristic (Adaptive A*) and a bucket
 //!    open list; its cells are pulled taut into a few straight segments.
+//!    Cells the sonar heard echoes from cost more (`sonar.echo_weight`),
+//!    a soft cost that never closes the way.
 //!    Routes keep the *planning radius* (circumscribed radius plus a
 //!    margin) from every obstacle point where there is room, and at least
 //!    the *squeeze radius* (the body's half width plus a margin) anywhere:
 //!    a short squeeze costs less than a long detour, and is driven slowly.
-//!    A new obstacle point near what remains of the route, or the robot
-//!    off its segment, means a replan; otherwise the route stands (costs
-//!    only rise, so it is still the best).
+//!    A new obstacle point near what remains of the route, the sonar's
+//!    evidence risen on it, or the robot off its segment, means a replan;
+//!    otherwise the route stands (costs only rise, so it is still the
+//!    best; with sonar evidence, which can fall, nearly so).
 //! 4. **Following** (`follower.rs`): turn on the spot towards the next
 //!    waypoint when it is well off the nose, else drive at a speed falling
 //!    with the heading error; stop at sharp corners and at the goal.
@@ -75,7 +81,6 @@ mod planner;
 mod sensing;
 mod sonar;
 mod termination;
-mod walls;
 
 pub use brain::{NavState, NavigatorBrain, NavigatorStats};
 pub use config::NavigatorSettings;

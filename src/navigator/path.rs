@@ -84,7 +84,7 @@ impl Plan {
             let c = grid.centre_of(grid.cell_at(i));
             points.push(if k == 0 { start } else { Vector2::from(c) });
             clearances.push(grid.clearance_mm(i));
-            echoes.push(grid.soft_level(i));
+            echoes.push(grid.echo[i]);
         }
         if points.is_empty() {
             return;
@@ -235,7 +235,7 @@ pub(crate) fn segment_echo(grid: &Grid, a: Vector2<f64>, b: Vector2<f64>) -> u8 
     let mut most = 0u8;
     walk_segment(grid.cell_m, [a.x, a.y], [b.x, b.y], |c| {
         if let Some(i) = grid.interior_index_of(c) {
-            most = most.max(grid.soft_level(i));
+            most = most.max(grid.echo[i]);
         }
         true
     });

@@ -27,7 +27,7 @@
 //! to the evidence (`super::sonar`): a soft cost, which never keeps a
 //! route out and so never changes whether there is one.
 
-use super::grid::{floor_i64, Grid, BLOCKED, SEEN, VISITED};
+use super::grid::{floor_i64, Grid, BLOCKED};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -54,11 +54,6 @@ pub(crate) struct CostTable {
     /// `[straight, diagonal]` extra cost of a cell of the greatest sonar
     /// evidence (255); it scales with the cell's evidence.
     echo: [u32; 2],
-    /// `[straight, diagonal]` extra cost of a cell no sensor has seen.
-    unknown: [u32; 2],
-    /// `[straight, diagonal]` extra cost of an unknown cell a wall surely
-    /// continues through (255); it scales with the prior.
-    prior: [u32; 2],
 }
 
 impl CostTable {
@@ -98,25 +93,7 @@ impl CostTable {
                 cost(DIAGONAL, ESCAPE_PENALTY + soft_weight),
             ],
             echo: [0, 0],
-            unknown: [0, 0],
-            prior: [0, 0],
         }
-    }
-
-    /// The same table, with an unknown cell that a seen wall surely
-    /// continues through costing `weight` steps more (a soft cost).
-    pub fn with_prior(mut self, weight: f64) -> Self {
-        let extra = |base: u32| (base as f64 * weight.max(0.0)).round() as u32;
-        self.prior = [extra(STRAIGHT), extra(DIAGONAL)];
-        self
-    }
-
-    /// The same table, with a cell no sensor has seen costing `weight`
-    /// steps more than a seen one.
-    pub fn with_unknown(mut self, weight: f64) -> Self {
-        let extra = |base: u32| (base as f64 * weight.max(0.0)).round() as u32;
-        self.unknown = [extra(STRAIGHT), extra(DIAGONAL)];
-        self
     }
 
     /// The same table, with a cell of the greatest sonar evidence costing
@@ -429,13 +406,7 @@ impl Planner {
                     Some(c) => c[diagonal],
                     None if there >= here => costs.escape[diagonal],
                     None => continue,
-                } + ((costs.echo[diagonal] * grid.echo[j] as u32) >> 8)
-                    + if grid.flags[j] & (SEEN | VISITED) == 0 {
-                        costs.unknown[diagonal]
-                            + ((costs.prior[diagonal] * grid.prior[j] as u32) >> 8)
-                    } else {
-                        0
-                    };
+                } + ((costs.echo[diagonal] * grid.echo[j] as u32) >> 8);
                 let ng = g.saturating_add(step).min(MAX_G);
                 let v = self.visits[j];
                 if visit::stamp(v) != gen || ng < visit::g(v) {
@@ -657,6 +628,40 @@ mod tests {
             "{with_learning} vs {}",
             other.expansions
         );
+    }
+
+    #[test]
+    fn sonar_echoes_are_gone_round_where_there_is_room_and_never_close_the_way() {
+        // Echo evidence across x = 0.5 from y = -0.4 to 0.4.
+        let mut grid = grid_with(&[]);
+        let mark = |grid: &mut Grid, from: f64, to: f64, level: u8| {
+            let mut y = from;
+            while y <= to {
+                let i = grid.interior_index_of(grid.cell_of([0.5, y])).unwrap();
+                grid.echo[i] = level;
+                y += 0.05;
+            }
+        };
+        mark(&mut grid, -0.4, 0.4, 255);
+        // (Evidence can fall, so nothing is learned: see `super::sonar`.)
+        let q = Query {
+            learn: false,
+            ..query([0.0, 0.0], [1.0, 0.0])
+        };
+        let mut planner = Planner::default();
+        let soft = table().with_echo(40.0);
+        planner.search(&mut grid, &soft, &q).unwrap();
+        let round = planner
+            .path()
+            .iter()
+            .any(|&i| grid.centre_of(grid.cell_at(i as usize))[1].abs() > 0.4);
+        assert!(round, "a short way round costs less than the echoes");
+        // Without the weight, straight through.
+        let plain = planner.search(&mut grid, &table(), &q).unwrap();
+        assert_eq!(plain.cost, 20 * STRAIGHT);
+        // Echoes across the whole window: still a route, through them.
+        mark(&mut grid, -1.5, 1.5, 255);
+        assert!(planner.search(&mut grid, &soft, &q).is_some());
     }
 
     #[test]

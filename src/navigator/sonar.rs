@@ -33,6 +33,12 @@ pub(crate) const ARC_RISE: u8 = 48;
 /// How much a cone lowers the evidence of a cell it crossed.
 pub(crate) const CONE_FALL: u8 = 16;
 
+/// The cones are laid down again once the robot has moved this many
+/// cells...
+const TRACE_MOVED_CELLS: f64 = 4.0;
+/// ...or turned this far (rad) since they last were.
+const TRACE_TURNED_RAD: f64 = 0.25;
+
 /// Turns sonar ranges into echo evidence.
 #[derive(Debug, Clone)]
 pub(crate) struct SonarMapper {
@@ -82,13 +88,23 @@ impl SonarMapper {
     /// lowers it in the cone out to `trust_m`; an echo at the minimum
     /// range (something that near or nearer) changes nothing: the
     /// infrared sensors cover that. The cones are laid down only once the
-    /// robot has moved two cells or turned 0.15 rad since they last were
-    /// (else a robot standing still would count one echo many times).
+    /// robot has moved [`TRACE_MOVED_CELLS`] or turned [`TRACE_TURNED_RAD`]
+    /// since they last were (else a robot standing still would count one
+    /// echo many times, and laying five cones costs a few microseconds).
     /// Returns whether they were.
-    pub fn integrate(&mut self, grid: &mut Grid, pose: &Pose, ranges_m: &[f64], trust_m: f64) -> bool {
+    pub fn integrate(
+        &mut self,
+        grid: &mut Grid,
+        pose: &Pose,
+        ranges_m: &[f64],
+        trust_m: f64,
+    ) -> bool {
         let moved = (pose.x - self.traced_at.x).hypot(pose.y - self.traced_at.y);
         let turned = normalize_angle(pose.theta - self.traced_at.theta).abs();
-        if !(self.never_traced || moved >= 2.0 * grid.cell_m || turned >= 0.15) {
+        if !(self.never_traced
+            || moved >= TRACE_MOVED_CELLS * grid.cell_m
+            || turned >= TRACE_TURNED_RAD)
+        {
             return false;
         }
         self.traced_at = *pose;
@@ -104,7 +120,14 @@ impl SonarMapper {
             ];
             let trusted = trust_m.min(ranger.max_m);
             let echo = (d <= trusted).then_some(d);
-            lay_cone(grid, from, pose.theta + ranger.heading_rad, ranger, trusted, echo);
+            lay_cone(
+                grid,
+                from,
+                pose.theta + ranger.heading_rad,
+                ranger,
+                trusted,
+                echo,
+            );
         }
         true
     }
@@ -159,10 +182,10 @@ fn lay_cone(
             let d = d2.sqrt();
             match echo {
                 Some(r) if d >= r - band => {
-                    grid.echo[i] = grid.echo[i].saturating_add(tune("ARC", ARC_RISE));
+                    grid.echo[i] = grid.echo[i].saturating_add(ARC_RISE);
                 }
                 _ => {
-                    grid.echo[i] = grid.echo[i].saturating_sub(tune("FALL", CONE_FALL));
+                    grid.echo[i] = grid.echo[i].saturating_sub(CONE_FALL);
                     let cell = [grid.origin[0] + x, grid.origin[1] + y];
                     grid.mark(i, cell, SEEN);
                 }
@@ -183,7 +206,13 @@ mod tests {
         let mut grid = Grid::new(0.025, 256, [0.0, 0.0]);
         // The front ranger (at (0.07, 0), heading 0) hears an echo at 1 m;
         // the others nothing.
-        let ranges = [f64::INFINITY, f64::INFINITY, 1.0, f64::INFINITY, f64::INFINITY];
+        let ranges = [
+            f64::INFINITY,
+            f64::INFINITY,
+            1.0,
+            f64::INFINITY,
+            f64::INFINITY,
+        ];
         assert!(mapper.integrate(&mut grid, &Pose::default(), &ranges, 1.5));
         fn level_at(grid: &Grid, p: [f64; 2]) -> u8 {
             grid.echo[grid.interior_index_of(grid.cell_of(p)).unwrap()]
@@ -202,7 +231,7 @@ mod tests {
         assert!(!mapper.integrate(&mut grid, &Pose::default(), &ranges, 1.5));
         assert_eq!(level_at(&grid, [1.07, 0.0]), ARC_RISE);
         // ...and seen from nearer with nothing there, the arc's cell falls.
-        let nearer = Pose::new(0.1, 0.0, 0.0);
+        let nearer = Pose::new(0.15, 0.0, 0.0);
         let none = [f64::INFINITY; 5];
         assert!(mapper.integrate(&mut grid, &nearer, &none, 1.5));
         assert_eq!(level_at(&grid, [1.07, 0.0]), ARC_RISE - CONE_FALL);
@@ -220,8 +249,4 @@ mod tests {
         let far = grid.interior_index_of(grid.cell_of([0.9, 0.0])).unwrap();
         assert!(grid.flags[far] & SEEN != 0);
     }
-}
-
-fn tune(k: &str, d: u8) -> u8 {
-    std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d)
 }
