@@ -80,14 +80,22 @@ fn the_navigator_allocates_only_while_its_scratch_grows() {
     use sobot::brain::BrainConfig;
     use sobot::brains::builtin_kind;
     use sobot::map::{random_map, RandomMapSpec};
-    let robot = RobotDescription::khepera_iii();
     let config = BrainConfig::new(builtin_kind("navigator").unwrap());
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/seed_0000.toml");
-    let mut maps = vec![Map::load(path).unwrap()];
-    maps.extend((0..10).map(|seed| random_map(seed, &RandomMapSpec::default(), &robot)));
     let (mut all, mut all_steps) = (0, 0);
-    for map in &maps {
-        let mut sim = Simulation::with_brain(map, &robot, &config, RunOptions::default()).unwrap();
+    // The Khepera IV's too: its sonar's evidence allocates nothing either.
+    let robots = [
+        RobotDescription::khepera_iii(),
+        RobotDescription::khepera_iv(),
+    ];
+    let runs = robots.iter().flat_map(|robot| {
+        let mut maps = vec![Map::load(path).unwrap()];
+        maps.extend((0..10).map(|seed| random_map(seed, &RandomMapSpec::default(), robot)));
+        maps.into_iter().map(move |map| (robot, map))
+    });
+    for (robot, map) in runs {
+        let map = &map;
+        let mut sim = Simulation::with_brain(map, robot, &config, RunOptions::default()).unwrap();
         // Warm up: the map, the planner's scratch and the route reach
         // about their working size.
         for _ in 0..100 {
@@ -107,8 +115,9 @@ fn the_navigator_allocates_only_while_its_scratch_grows() {
         // a run, never once a step.
         assert!(
             n <= 24,
-            "{}: {n} heap allocations in {steps} steps",
-            map.display_name()
+            "{} ({}): {n} heap allocations in {steps} steps",
+            map.display_name(),
+            robot.name
         );
         all += n;
         all_steps += steps;
