@@ -10,7 +10,8 @@ use std::sync::LazyLock;
 pub struct NavigatorSettings {
     /// IR hits farther than this count as nothing (m).
     pub ir_trust_m: f64,
-    /// Sonar hits farther than this count as nothing seen out to here (m).
+    /// Sonar echoes within this count as evidence; farther ones, as
+    /// nothing out to here (m).
     pub sonar_trust_m: f64,
     /// The IR noise expected before any is measured, as a fraction of a
     /// sensor's reading span.
@@ -72,6 +73,8 @@ pub struct NavigatorSettings {
     pub budget_cap_m: f64,
     /// Seconds without progress before giving up.
     pub stall_s: f64,
+    /// The extra cost, in steps, of a cell of the greatest sonar evidence.
+    pub echo_weight: f64,
 }
 
 /// One parameter: its declaration and the setting it stands for.
@@ -208,7 +211,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.ir_trust_m,
     },
     Param {
-        spec: spec("sense.sonar_trust_m", SONAR_TRUST_M, 0.0, 2.0, "m", true, "A sonar echo farther than this counts as nothing seen out to here: a ranger reports the nearest object anywhere in its cone, which the map puts on the cone's axis, so the farther the echo, the farther to the side of it the object may really be. 0 ignores the sonar; a robot without rangers is not affected."),
+        spec: spec("sense.sonar_trust_m", SONAR_TRUST_M, 0.0, 2.0, "m", true, "A sonar echo within this raises the evidence that something lies on its arc (the cone's width at its range) and lowers it in the cone before; an echo farther than this, or none, lowers it in the cone out to here. The evidence is a soft cost (`sonar.echo_weight`), never an obstacle: a ranger reports the nearest object anywhere in its cone, so the farther the echo, the wider the arc it may lie on. 0 ignores the sonar; a robot without rangers is not affected."),
         field: |s| &mut s.sonar_trust_m,
     },
     Param {
@@ -219,10 +222,17 @@ const PARAMS: &[Param] = &[
         spec: spec("monitor.enabled", 1.0, 0.0, 1.0, "1", false, "1: a fault monitor watches the sensors and encoders and stops the robot with outcome `fault` when one fails (a sensor dead or stuck, an encoder that stops counting); 0: none."),
         field: |s| &mut s.fault_monitor,
     },
+    Param {
+        spec: spec("sonar.echo_weight", ECHO_WEIGHT, 0.0, 50.0, "1", true, "The extra cost, in steps, of a map cell of the greatest sonar evidence (many echoes' arcs crossed it, no cone did); it scales with the evidence. A soft cost: a route goes round what the sonar heard where it can, and through it where it must, and the verdict that the goal is out of reach never counts it. 0 ignores the echoes; a robot without rangers is not affected."),
+        field: |s| &mut s.echo_weight,
+    },
 ];
 
+/// The default of `sonar.echo_weight`.
+const ECHO_WEIGHT: f64 = 4.0;
+
 /// The default of `sense.sonar_trust_m` (m).
-const SONAR_TRUST_M: f64 = 0.0;
+const SONAR_TRUST_M: f64 = 1.5;
 
 /// Every parameter's declaration, in order.
 pub(crate) static SPECS: LazyLock<Vec<ParamSpec>> =
@@ -272,6 +282,7 @@ impl NavigatorSettings {
             budget_per_m2: 0.0,
             budget_cap_m: 0.0,
             stall_s: 0.0,
+            echo_weight: 0.0,
         }
     }
 }

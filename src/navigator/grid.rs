@@ -1,7 +1,7 @@
 //! The map's storage: a fixed-size square window of cells in the odometry
 //! frame, which scrolls with the robot.
 //!
-//! Each cell holds three things:
+//! Each cell holds four things:
 //! - flags: an obstacle point fell in it ([`OCCUPIED`]), a sensor beam
 //!   crossed it ([`SEEN`]), the robot's centre passed over it
 //!   ([`VISITED`]), the robot got stuck trying to get through it
@@ -10,13 +10,15 @@
 //!   cell's centre to the nearest obstacle point, when that is below
 //!   255 mm, else 0 (so a fresh, zeroed cell is "nothing near");
 //! - a learned lower bound of its cost to the goal, for the planner
-//!   (`0` = nothing learned).
+//!   (`0` = nothing learned);
+//! - the sonar's evidence that something lies in it (`0` = none), a soft
+//!   cost for the planner (`super::sonar`).
 //!
 //! The window is `side × side` cells; the outermost ring of cells (the
 //! *frame*) is never mapped or entered, so that a cell's eight neighbours
-//! are always in the window. Memory is fixed at construction (about 6 bytes a
+//! are always in the window. Memory is fixed at construction (7 bytes a
 //! cell, plus the planner's 9): the default 512-cell window of 0.025 m
-//! cells covers 12.8 m × 12.8 m in 3.9 MB. When the robot comes within a
+//! cells covers 12.8 m × 12.8 m in 4.2 MB. When the robot comes within a
 //! quarter of the window of its edge, the window moves (by whole cells)
 //! so that it is centred between the robot and the goal again; what falls
 //! off is forgotten (obstacles the robot left behind more than half a
@@ -60,6 +62,9 @@ pub(crate) struct Grid {
     /// A lower bound of each cell's cost to the goal learned by the
     /// planner (0: nothing learned).
     pub learned: Vec<u32>,
+    /// The sonar's evidence that something lies in the cell (0: none; see
+    /// `super::sonar`): a soft cost for the planner, never an obstacle.
+    pub echo: Vec<u8>,
     /// How many times a cell was first seen (only grows, even when the
     /// window forgets cells).
     pub seen_cells: u64,
@@ -85,6 +90,7 @@ impl Grid {
             flags: vec![0; n],
             nearness: vec![0; n],
             learned: vec![0; n],
+            echo: vec![0; n],
             seen_cells: 0,
             occupied_cells: 0,
             blocked_cells: 0,
@@ -200,6 +206,7 @@ impl Grid {
         }
         shift_layer(&mut self.flags, self.side, shift);
         shift_layer(&mut self.nearness, self.side, shift);
+        shift_layer(&mut self.echo, self.side, shift);
         self.learned.fill(0);
         self.origin = new_origin;
         let s = self.side as i64 - 2;
