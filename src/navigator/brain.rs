@@ -6,7 +6,7 @@ use super::config::NavigatorSettings;
 use super::follower::Follower;
 use super::grid::{Grid, BLOCKED, OCCUPIED, SEEN, VISITED};
 use super::manoeuvre::Manoeuvre;
-use super::mapping::{Mapper, MAX_REACH_M};
+use super::mapping::{Forgetting, Mapper, MAX_REACH_M};
 use super::path::Plan;
 use super::planner::{CostTable, Planner, Query};
 use super::sensing::IrInterpretation;
@@ -236,7 +236,11 @@ impl NavigatorBrain {
             ),
             goal,
             grid,
-            mapper: Mapper::new(&robot.sensors, &robot.rangers, soft),
+            mapper: Mapper::new(&robot.sensors, &robot.rangers, soft).with_forgetting(Forgetting {
+                misses: s.forget_misses.round().clamp(0.0, 255.0) as u8,
+                limit: s.forget_limit.round().clamp(0.0, 255.0) as u8,
+                empty_m: s.forget_empty_m,
+            }),
             planner: Planner::default(),
             normal: CostTable::new(squeeze_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty),
             tight: CostTable::new(tight_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty),

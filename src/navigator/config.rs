@@ -72,6 +72,13 @@ pub struct NavigatorSettings {
     pub budget_cap_m: f64,
     /// Seconds without progress before giving up.
     pub stall_s: f64,
+    /// Beams that must cross an obstacle point with no hit before it is
+    /// forgotten (0: never).
+    pub forget_misses: f64,
+    /// How many times one map cell's obstacle may be forgotten.
+    pub forget_limit: f64,
+    /// A beam that read nothing crosses the points this near its sensor (m).
+    pub forget_empty_m: f64,
 }
 
 /// One parameter: its declaration and the setting it stands for.
@@ -219,6 +226,18 @@ const PARAMS: &[Param] = &[
         spec: spec("monitor.enabled", 1.0, 0.0, 1.0, "1", false, "1: a fault monitor watches the sensors and encoders and stops the robot with outcome `fault` when one fails (a sensor dead or stuck, an encoder that stops counting); 0: none."),
         field: |s| &mut s.fault_monitor,
     },
+    Param {
+        spec: spec("forget.misses", 3.0, 0.0, 20.0, "beams", true, "An obstacle point is forgotten once this many beams (traced at least half a cell or a tenth of a radian apart) have passed within 8 mm of it and on beyond it with no hit in its cell in between; a hit there starts the count again. With drifting odometry, points seen long ago no longer lie where the robot now believes the walls are, and would otherwise close real gaps. 0: points are never forgotten."),
+        field: |s| &mut s.forget_misses,
+    },
+    Param {
+        spec: spec("forget.limit", 3.0, 1.0, 20.0, "times", false, "How many times one map cell's obstacle may be forgotten; after that it stays (so that every run ends: see the termination argument)."),
+        field: |s| &mut s.forget_limit,
+    },
+    Param {
+        spec: spec("forget.empty_m", 0.1, 0.0, 1.0, "m", true, "A beam that read nothing counts as crossing the points this near its sensor (beyond it, a faint real reading may have drowned in the noise); a beam that hit something crosses those it passed 1.5 cm or more before the hit."),
+        field: |s| &mut s.forget_empty_m,
+    },
 ];
 
 /// The default of `sense.sonar_trust_m` (m).
@@ -272,6 +291,9 @@ impl NavigatorSettings {
             budget_per_m2: 0.0,
             budget_cap_m: 0.0,
             stall_s: 0.0,
+            forget_misses: 0.0,
+            forget_limit: 0.0,
+            forget_empty_m: 0.0,
         }
     }
 }

@@ -10,7 +10,11 @@
 //!   cell's centre to the nearest obstacle point, when that is below
 //!   255 mm, else 0 (so a fresh, zeroed cell is "nothing near");
 //! - a learned lower bound of its cost to the goal, for the planner
-//!   (`0` = nothing learned).
+//!   (`0` = nothing learned);
+//! - for forgetting (see [`super::mapping`]): where in the cell its
+//!   latest obstacle point fell, how many beams have crossed that point
+//!   since without a hit there (its *misses*), and how many times the
+//!   cell's obstacle has been forgotten.
 //!
 //! The window is `side × side` cells; the outermost ring of cells (the
 //! *frame*) is never mapped or entered, so that a cell's eight neighbours
@@ -67,6 +71,16 @@ pub(crate) struct Grid {
     pub occupied_cells: u64,
     /// How many times a cell was marked blocked (only grows).
     pub blocked_cells: u64,
+    /// Where in each occupied cell its latest obstacle point fell, in
+    /// 256ths of the cell from its lower corner, per axis.
+    pub point: Vec<[u8; 2]>,
+    /// Beams that crossed each occupied cell's latest point since a hit
+    /// last fell in the cell.
+    pub misses: Vec<u8>,
+    /// How many times each cell's obstacle was forgotten.
+    pub forgets: Vec<u8>,
+    /// How many times a cell's obstacle was forgotten (only grows).
+    pub forgotten_cells: u64,
     /// The odometry-frame cells with anything mapped lie in `[lo, hi]`
     /// (empty while `lo > hi`).
     pub touched: (CellXy, CellXy),
@@ -88,6 +102,10 @@ impl Grid {
             seen_cells: 0,
             occupied_cells: 0,
             blocked_cells: 0,
+            point: vec![[0; 2]; n],
+            misses: vec![0; n],
+            forgets: vec![0; n],
+            forgotten_cells: 0,
             touched: ([i64::MAX; 2], [i64::MIN; 2]),
         };
         let c = grid.cell_of(centre);
@@ -183,6 +201,40 @@ impl Grid {
         true
     }
 
+    /// Records `p` (odometry frame, m), which lies in interior cell `i`
+    /// (odometry-frame cell `c`), as the cell's latest obstacle point: a
+    /// hit there, so nothing has missed it since.
+    #[inline]
+    pub fn set_point(&mut self, i: usize, c: CellXy, p: [f64; 2]) {
+        let h = self.cell_m;
+        let at = |k: usize| ((p[k] / h - c[k] as f64) * 256.0).clamp(0.0, 255.0) as u8;
+        self.point[i] = [at(0), at(1)];
+        self.misses[i] = 0;
+    }
+
+    /// The latest obstacle point of interior cell `i` (odometry frame, m;
+    /// to within a 256th of a cell).
+    #[inline]
+    pub fn point_of(&self, i: usize) -> [f64; 2] {
+        let c = self.cell_at(i);
+        let h = self.cell_m;
+        let at = |k: usize| (c[k] as f64 + (self.point[i][k] as f64 + 0.5) / 256.0) * h;
+        [at(0), at(1)]
+    }
+
+    /// Forgets interior cell `i`'s obstacle: it no longer holds a point
+    /// (the caller recomputes the clearances round it). Everything the
+    /// planner learned is forgotten too: its lower bounds of the cost to
+    /// the goal held for a map with this obstacle, and a map with fewer
+    /// obstacles may have cheaper routes.
+    pub fn forget(&mut self, i: usize) {
+        self.flags[i] &= !OCCUPIED;
+        self.misses[i] = 0;
+        self.forgets[i] = self.forgets[i].saturating_add(1);
+        self.forgotten_cells += 1;
+        self.learned.fill(0);
+    }
+
     /// Moves the window so that it is centred on `centre` (odometry frame,
     /// m): the cells still inside keep what they hold, the others start
     /// empty, and everything learned for planning is forgotten. Allocates
@@ -200,6 +252,9 @@ impl Grid {
         }
         shift_layer(&mut self.flags, self.side, shift);
         shift_layer(&mut self.nearness, self.side, shift);
+        shift_layer(&mut self.point, self.side, shift);
+        shift_layer(&mut self.misses, self.side, shift);
+        shift_layer(&mut self.forgets, self.side, shift);
         self.learned.fill(0);
         self.origin = new_origin;
         let s = self.side as i64 - 2;

@@ -60,7 +60,28 @@ pub(crate) struct Mapper {
     never_traced: bool,
     /// Whether the last [`Mapper::integrate`] traced its beams.
     traced_last: bool,
+    /// How forgetting works; none while `misses` is 0.
+    forgetting: Forgetting,
 }
+
+/// When an obstacle point is forgotten (see the module's documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Forgetting {
+    /// Beams that must cross a cell's latest point, with no hit in the
+    /// cell in between, before it is forgotten (0: never).
+    pub misses: u8,
+    /// How many times one cell's obstacle may be forgotten.
+    pub limit: u8,
+    /// A beam that read nothing counts as crossing what lies this near
+    /// its sensor (m): beyond it a faint real reading may drown in noise.
+    pub empty_m: f64,
+}
+
+/// A beam crosses a point when it passes this near it (m) ...
+const CROSS_LATERAL_M: f64 = 0.008;
+
+/// ... and reaches on beyond it by this much at least (m) with no hit.
+const CROSS_BEYOND_M: f64 = 0.015;
 
 /// One sensor's beam on the robot.
 #[derive(Debug, Clone, Copy)]
@@ -98,7 +119,18 @@ impl Mapper {
             traced_at: Pose::default(),
             never_traced: true,
             traced_last: false,
+            forgetting: Forgetting {
+                misses: 0,
+                limit: 0,
+                empty_m: 0.0,
+            },
         }
+    }
+
+    /// This mapper, forgetting obstacle points as `forgetting` says.
+    pub fn with_forgetting(mut self, forgetting: Forgetting) -> Self {
+        self.forgetting = forgetting;
+        self
     }
 
     /// Folds one loop's perception, sensed at `pose` (odometry frame),
@@ -142,6 +174,14 @@ impl Mapper {
             if trace {
                 let length = if detected { d.max(0.0) } else { beam.range_m };
                 trace_seen(grid, from, dir, length, detected);
+                if self.forgetting.misses > 0 {
+                    let clear = if detected {
+                        d - CROSS_BEYOND_M
+                    } else {
+                        self.forgetting.empty_m.min(beam.range_m)
+                    };
+                    self.contradict(grid, from, dir, clear);
+                }
             }
             if detected {
                 let p = [from[0] + dir[0] * d, from[1] + dir[1] * d];
@@ -220,11 +260,65 @@ impl Mapper {
             return;
         };
         if grid.mark(i, cell, OCCUPIED) {
+            grid.set_point(i, cell, p);
             self.spread(grid, p, self.reach_m);
             new_points.push(Vector2::from(p));
-        } else if self.refines(grid, p) && self.spread(grid, p, REFINE_M.min(self.reach_m)) {
-            new_points.push(Vector2::from(p));
+        } else {
+            grid.set_point(i, cell, p);
+            if self.refines(grid, p) && self.spread(grid, p, REFINE_M.min(self.reach_m)) {
+                new_points.push(Vector2::from(p));
+            }
         }
+    }
+
+    /// Counts a miss on every occupied cell whose latest point the beam
+    /// from `from` along the unit vector `dir` crosses within `clear`
+    /// metres (it passes within [`CROSS_LATERAL_M`] of it), and forgets
+    /// the cells that missed often enough and have been forgotten fewer
+    /// times than the limit.
+    fn contradict(&self, grid: &mut Grid, from: [f64; 2], dir: [f64; 2], clear: f64) {
+        if clear <= 0.0 {
+            return;
+        }
+        let f = self.forgetting;
+        let to = [from[0] + dir[0] * clear, from[1] + dir[1] * clear];
+        walk_segment(grid.cell_m, from, to, |cell| {
+            let Some(i) = grid.interior_index_of(cell) else {
+                return true;
+            };
+            if grid.flags[i] & OCCUPIED == 0 || grid.forgets[i] >= f.limit {
+                return true;
+            }
+            let p = grid.point_of(i);
+            let rel = [p[0] - from[0], p[1] - from[1]];
+            let along = rel[0] * dir[0] + rel[1] * dir[1];
+            let lateral = (rel[0] * dir[1] - rel[1] * dir[0]).abs();
+            if along < clear && lateral <= CROSS_LATERAL_M {
+                grid.misses[i] = grid.misses[i].saturating_add(1);
+                if grid.misses[i] >= f.misses {
+                    self.forget(grid, i, p);
+                }
+            }
+            true
+        });
+    }
+
+    /// Forgets cell `i`'s obstacle, whose latest point is `p`, and works
+    /// out again the clearances it lowered: those within reach of `p`
+    /// start clear, and every obstacle cell that can reach them spreads
+    /// its latest point again. (Points a cell refined its clearances with
+    /// before its latest are not kept: near a forgotten point the map
+    /// holds one point per cell.)
+    fn forget(&self, grid: &mut Grid, i: usize, p: [f64; 2]) {
+        grid.forget(i);
+        let r = self.reach_m;
+        for_cells_within(grid, p, r, |grid, j, _| grid.nearness[j] = 0);
+        for_cells_within(grid, p, 2.0 * r + grid.cell_m, |grid, j, _| {
+            if grid.flags[j] & OCCUPIED != 0 {
+                let q = grid.point_of(j);
+                self.spread(grid, q, r);
+            }
+        });
     }
 
     /// Whether `p` is nearer, by a millimetre or more, to the centre of
@@ -288,6 +382,39 @@ impl Mapper {
             }
         }
         lowered
+    }
+}
+
+/// Calls `f(grid, index, squared distance)` for every interior cell
+/// whose centre lies within `r` of `p`.
+fn for_cells_within(
+    grid: &mut Grid,
+    p: [f64; 2],
+    r: f64,
+    mut f: impl FnMut(&mut Grid, usize, f64),
+) {
+    let h = grid.cell_m;
+    let k = (r / h).ceil() as i64 + 1;
+    let c = grid.cell_of(p);
+    let s = grid.side as i64;
+    let lx = (
+        (c[0] - k - grid.origin[0]).max(1),
+        (c[0] + k - grid.origin[0]).min(s - 2),
+    );
+    let ly = (
+        (c[1] - k - grid.origin[1]).max(1),
+        (c[1] + k - grid.origin[1]).min(s - 2),
+    );
+    let r2 = r * r;
+    for y in ly.0..=ly.1 {
+        let dy = (grid.origin[1] + y) as f64 * h + 0.5 * h - p[1];
+        for x in lx.0..=lx.1 {
+            let dx = (grid.origin[0] + x) as f64 * h + 0.5 * h - p[0];
+            let d2 = dx * dx + dy * dy;
+            if d2 < r2 {
+                f(grid, (y * s + x) as usize, d2);
+            }
+        }
     }
 }
 
