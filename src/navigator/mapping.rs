@@ -78,10 +78,15 @@ pub(crate) struct Forgetting {
 }
 
 /// A beam crosses a point when it passes this near it (m) ...
-const CROSS_LATERAL_M: f64 = 0.008;
+const CROSS_LATERAL_M: f64 = 0.012;
 
 /// ... and reaches on beyond it by this much at least (m) with no hit.
 const CROSS_BEYOND_M: f64 = 0.015;
+
+/// Points nearer a sensor than this (m) are never forgotten by its beam:
+/// they are what keeps the body off a wall in a tight spot, where a beam
+/// runs along the wall close enough to pass them without a hit.
+const KEEP_NEAR_M: f64 = 0.05;
 
 /// One sensor's beam on the robot.
 #[derive(Debug, Clone, Copy)]
@@ -293,7 +298,7 @@ impl Mapper {
             let rel = [p[0] - from[0], p[1] - from[1]];
             let along = rel[0] * dir[0] + rel[1] * dir[1];
             let lateral = (rel[0] * dir[1] - rel[1] * dir[0]).abs();
-            if along < clear && lateral <= CROSS_LATERAL_M {
+            if along >= KEEP_NEAR_M && along < clear && lateral <= CROSS_LATERAL_M {
                 grid.misses[i] = grid.misses[i].saturating_add(1);
                 if grid.misses[i] >= f.misses {
                     self.forget(grid, i, p);
