@@ -111,7 +111,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.cell_m,
     },
     Param {
-        spec: spec("map.window_cells", 512.0, 64.0, 2048.0, "cells", false, "The map window's side in cells (about 15 bytes a cell); the window follows the robot and forgets what falls off."),
+        spec: spec("map.window_cells", 512.0, 64.0, 2048.0, "cells", false, "The map window's side in cells (about 19 bytes a cell); the window follows the robot and forgets what falls off."),
         field: |s| &mut s.window_cells,
     },
     Param {

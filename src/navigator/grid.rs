@@ -18,9 +18,9 @@
 //!
 //! The window is `side × side` cells; the outermost ring of cells (the
 //! *frame*) is never mapped or entered, so that a cell's eight neighbours
-//! are always in the window. Memory is fixed at construction (about 6 bytes a
+//! are always in the window. Memory is fixed at construction (about 10 bytes a
 //! cell, plus the planner's 9): the default 512-cell window of 0.025 m
-//! cells covers 12.8 m × 12.8 m in 3.9 MB. When the robot comes within a
+//! cells covers 12.8 m × 12.8 m in 5.0 MB. When the robot comes within a
 //! quarter of the window of its edge, the window moves (by whole cells)
 //! so that it is centred between the robot and the goal again; what falls
 //! off is forgotten (obstacles the robot left behind more than half a
@@ -404,6 +404,27 @@ mod tests {
         assert!(g.mark(inside, c, SEEN) && !g.mark(inside, c, SEEN));
         assert_eq!(g.seen_cells, 1);
         assert_eq!(g.touched, (c, c));
+    }
+
+    #[test]
+    fn a_cell_keeps_its_latest_point_to_a_256th_of_a_cell_and_forgetting_clears_it() {
+        let mut g = Grid::new(0.025, 64, [0.0, 0.0]);
+        let p = [0.0731, -0.0412];
+        let c = g.cell_of(p);
+        let i = g.interior_index_of(c).unwrap();
+        assert!(g.mark(i, c, OCCUPIED));
+        g.misses[i] = 2;
+        g.set_point(i, c, p);
+        assert_eq!(g.misses[i], 0, "a hit starts the misses again");
+        let q = g.point_of(i);
+        assert!((q[0] - p[0]).abs() <= 0.025 / 256.0 && (q[1] - p[1]).abs() <= 0.025 / 256.0);
+        g.learned[i] = 9;
+        g.forget(i);
+        assert_eq!(g.flags[i] & OCCUPIED, 0);
+        assert_eq!((g.forgets[i], g.forgotten_cells, g.learned[i]), (1, 1, 0));
+        // Mapped again, it counts as a new obstacle cell.
+        assert!(g.mark(i, c, OCCUPIED));
+        assert_eq!(g.occupied_cells, 2);
     }
 
     #[test]

@@ -3,21 +3,44 @@
 //! map, whose distance to every cell centre around it lowers those cells'
 //! clearance.
 //!
-//! **Why an evidence grid of obstacle points, never cleared.** The IR
-//! beams are single rays of 0.2 m; what a hit says is that a surface lies
-//! at one point (to within the decoding's 2 mm: a reading is rounded up,
-//! so the decoded distance is never longer than the true one). Keeping
-//! the *distance from each cell centre to the nearest point seen*, rather
-//! than only which cells hold a point, keeps that precision for the
-//! planner: a gap is judged by where its edges were actually seen, not by
-//! the cells they fell in, so a 2.5 cm grid still tells a 0.16 m gap from
-//! a 0.14 m one. An obstacle point is never removed (a beam that later
-//! crosses its cell marks it seen, nothing more): with the simulator's
-//! sensors every point lies on a real surface, and a map that only gains
-//! obstacles is what the planner's learned costs and the termination
-//! argument rest on (see [`super::termination`]). With drifting odometry
-//! points would pile up where the robot believes walls are; that
-//! navigator would need points to fade, which this one does not do.
+//! **Why an evidence grid of obstacle points.** The IR beams are single
+//! rays of 0.2 m; what a hit says is that a surface lies at one point (to
+//! within the decoding's 2 mm: a reading is rounded up, so the decoded
+//! distance is never longer than the true one). Keeping the *distance
+//! from each cell centre to the nearest point seen*, rather than only
+//! which cells hold a point, keeps that precision for the planner: a gap
+//! is judged by where its edges were actually seen, not by the cells they
+//! fell in, so a 2.5 cm grid still tells a 0.16 m gap from a 0.14 m one.
+//!
+//! **Forgetting.** With exact odometry every point lies on a real surface
+//! and a map that only gains obstacles would do. Under noise it does not:
+//! odometry drifts, so points seen long ago no longer lie where the robot
+//! now believes the walls are, and the nearest of many noisy readings of
+//! one wall errs on the near side; such points narrow real gaps until the
+//! planner finds none. So a point is forgotten once later beams
+//! contradict it: each cell keeps its latest point, and a traced beam
+//! that passes within 12 mm of it and reaches 1.5 cm or more beyond it
+//! with no hit (a beam that read nothing counts out to `forget.empty_m`,
+//! beyond which a faint real reading may drown in noise) counts a *miss*;
+//! a hit in the cell starts the count again, and `forget.misses` misses
+//! forget it. The clearances round it are then worked out again from the
+//! latest points of the cells near it (the finer points a cell refined its
+//! clearances with before its latest are lost there), and the planner's
+//! learned costs are wiped (a map with fewer obstacles may have cheaper
+//! routes). Two limits keep this safe:
+//!
+//! - a point within 5 cm of a sensor is never forgotten by that sensor's
+//!   beam: in a tight spot, a beam running along a wall passes its points
+//!   without a hit, and those points are what keeps the body off the wall
+//!   once the sensors no longer see it;
+//! - a cell's obstacle is forgotten at most `forget.limit` times, after
+//!   which it stays: so a cell newly holds an obstacle point finitely often
+//!   and every run still ends (see [`super::termination`]).
+//!
+//! Without noise a beam seldom passes that near a point and on beyond it
+//! with no hit (only along a wall, at a grazing angle), and the
+//! navigator's results on seeds 0..1000 are those it had without
+//! forgetting (see `docs/noise.md`).
 
 use super::grid::{walk_segment, Grid, OCCUPIED, SEEN, VISITED};
 use crate::controllers::Perception;
@@ -503,7 +526,7 @@ mod tests {
     }
 
     #[test]
-    fn beams_mark_what_they_cross_as_seen_and_never_clear_an_obstacle() {
+    fn beams_mark_what_they_cross_as_seen_and_without_forgetting_never_clear_an_obstacle() {
         let robot = RobotDescription::khepera_iii();
         let mut mapper = Mapper::new(&robot.sensors, &robot.rangers, 0.2);
         let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
@@ -528,6 +551,118 @@ mod tests {
             &mut points,
         );
         assert!(grid.flags[ahead] & OCCUPIED != 0);
+    }
+
+    /// A mapper for the Khepera III forgetting a point after `misses`
+    /// crossings, a cell at most `limit` times.
+    fn forgetting_mapper(misses: u8, limit: u8) -> Mapper {
+        let robot = RobotDescription::khepera_iii();
+        Mapper::new(&robot.sensors, &robot.rangers, 0.2).with_forgetting(Forgetting {
+            misses,
+            limit,
+            empty_m: 0.2,
+        })
+    }
+
+    /// Sensor 4 (straight ahead) seeing something `d` away, the others
+    /// nothing, at `pose`.
+    fn ahead(mapper: &mut Mapper, grid: &mut Grid, pose: &Pose, d: f64) -> Vec<Vector2<f64>> {
+        let mut distances = vec![0.2; 9];
+        distances[4] = d;
+        let mut points = Vec::new();
+        mapper.integrate(grid, pose, &perception(&distances, 0.2), &mut points);
+        points
+    }
+
+    /// Poses a cell apart along x, so that each step traces its beams.
+    fn pose_at(k: usize) -> Pose {
+        Pose::new(-0.1 + 0.025 * k as f64, 0.0, 0.0)
+    }
+
+    #[test]
+    fn a_point_crossed_often_enough_with_no_hit_is_forgotten_and_its_clearances_go() {
+        let mut mapper = forgetting_mapper(3, 2);
+        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
+        // Sensor 4 sits 0.074 m ahead of the centre: a point at x = 0.1.
+        let points = ahead(&mut mapper, &mut grid, &pose_at(1), 0.101);
+        assert_eq!(points.len(), 1);
+        let p = points[0];
+        let i = grid.interior_index_of(grid.cell_of([p.x, p.y])).unwrap();
+        let beside = grid
+            .interior_index_of(grid.cell_of([p.x, p.y + 0.1]))
+            .unwrap();
+        assert!(grid.clearance_mm(beside) < 110);
+        // Two beams cross it with nothing there: not forgotten yet.
+        ahead(&mut mapper, &mut grid, &pose_at(0), 0.2);
+        ahead(&mut mapper, &mut grid, &pose_at(1), 0.2);
+        assert!(grid.flags[i] & OCCUPIED != 0);
+        assert_eq!(grid.misses[i], 2);
+        // A hit in the cell starts the count again.
+        ahead(&mut mapper, &mut grid, &pose_at(0), 0.126);
+        assert_eq!(grid.misses[i], 0);
+        for k in 1..=3 {
+            ahead(&mut mapper, &mut grid, &pose_at(k % 2), 0.2);
+        }
+        assert_eq!(grid.flags[i] & OCCUPIED, 0, "forgotten");
+        assert_eq!(grid.forgets[i], 1);
+        assert_eq!(grid.forgotten_cells, 1);
+        assert_eq!(
+            grid.clearance_mm(beside),
+            255,
+            "its clearances went with it"
+        );
+        assert_eq!(grid.clearance_mm(i), 255);
+        assert!(grid.learned.iter().all(|&l| l == 0));
+    }
+
+    #[test]
+    fn points_near_the_sensor_are_never_forgotten() {
+        let mut mapper = forgetting_mapper(1, 5);
+        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
+        let points = ahead(&mut mapper, &mut grid, &pose_at(4), 0.04);
+        let p = points[0];
+        let i = grid.interior_index_of(grid.cell_of([p.x, p.y])).unwrap();
+        // A beam from a cell further back passes it 0.065 m from the sensor.
+        ahead(&mut mapper, &mut grid, &pose_at(3), 0.2);
+        assert_eq!(grid.flags[i] & OCCUPIED, 0);
+        // Seen again, then passed 0.04 m from the sensor: kept.
+        ahead(&mut mapper, &mut grid, &pose_at(4), 0.04);
+        for _ in 0..4 {
+            ahead(&mut mapper, &mut grid, &pose_at(5), 0.2);
+            ahead(&mut mapper, &mut grid, &pose_at(4), 0.2);
+        }
+        assert!(grid.flags[i] & OCCUPIED != 0);
+    }
+
+    #[test]
+    fn a_cell_is_forgotten_at_most_the_limit_so_its_obstacle_events_are_finite() {
+        // The termination argument: a cell newly holds an obstacle point
+        // at most `limit + 1` times while the window stays put.
+        let mut mapper = forgetting_mapper(1, 2);
+        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
+        let p = ahead(&mut mapper, &mut grid, &pose_at(1), 0.101)[0];
+        let i = grid.interior_index_of(grid.cell_of([p.x, p.y])).unwrap();
+        for _ in 0..10 {
+            ahead(&mut mapper, &mut grid, &pose_at(0), 0.2);
+            ahead(&mut mapper, &mut grid, &pose_at(1), 0.101);
+        }
+        assert!(grid.flags[i] & OCCUPIED != 0, "kept after the limit");
+        assert_eq!(grid.forgets[i], 2);
+        assert_eq!(grid.occupied_cells, 3);
+        assert_eq!(grid.forgotten_cells, 2);
+    }
+
+    #[test]
+    fn without_forgetting_nothing_is_forgotten() {
+        let robot = RobotDescription::khepera_iii();
+        let mut mapper = Mapper::new(&robot.sensors, &robot.rangers, 0.2);
+        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
+        ahead(&mut mapper, &mut grid, &pose_at(1), 0.101);
+        for k in 0..10 {
+            ahead(&mut mapper, &mut grid, &pose_at(k % 2), 0.2);
+        }
+        assert_eq!(grid.forgotten_cells, 0);
+        assert_eq!(grid.occupied_cells, 1);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! what the robot learns blocks the route it follows.
 //!
 //! **Why repeated A* with learned heuristics (Adaptive A*).** The map only
-//! ever gains obstacles, so costs only rise; then the cost to the goal
+//! ever gains obstacles (forgetting one wipes what was learned), so costs only rise; then the cost to the goal
 //! found by one search, less what it took to reach a cell, is a lower
 //! bound of that cell's cost to the goal in every later search (Koenig &
 //! Likhachev's Adaptive A*). Stored per cell and used as the heuristic

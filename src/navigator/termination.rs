@@ -19,7 +19,8 @@
 //!    neighbours whose centres lie within half a cell diagonal of its
 //!    path, all of them clearer than the tight radius — a route the
 //!    planner would have found. (This assumes the odometry is right; with
-//!    the simulator's exact encoders it is to a few mm.)
+//!    the simulator's exact encoders it is to a few mm. Forgetting only
+//!    removes points, so it leaves what the map holds on real surfaces.)
 //! 2. **Impassable** ([`GiveUp::Impassable`]): a disc of the tight radius
 //!    has a route, but only through passages narrower than the squeeze
 //!    radius (or between points seen too sparsely to tell), or through
@@ -37,8 +38,10 @@
 //! **Every run ends.** Total driving is at most `cap` (3), and the map
 //! window moves only after the robot has driven an eighth of its side,
 //! so it moves finitely often. While it stays put, its cells are finitely
-//! many, and each can be newly seen, newly hold an obstacle point or be
-//! newly marked blocked at most once; the best distance to the goal can
+//! many, and each can be newly seen or be newly marked blocked at most
+//! once, and newly hold an obstacle point at most `forget.limit + 1`
+//! times (an obstacle forgotten, see [`super::mapping`], may be mapped
+//! again, but a cell is forgotten at most `forget.limit` times); the best distance to the goal can
 //! improve by 1 cm only finitely often. So there are finitely many
 //! progress events, and between two of them at most `stall_s` seconds
 //! pass (4): the run ends, at the goal or with one of the four verdicts.
