@@ -227,7 +227,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.fault_monitor,
     },
     Param {
-        spec: spec("forget.misses", 3.0, 0.0, 20.0, "beams", true, "An obstacle point is forgotten once this many beams (traced at least half a cell or a tenth of a radian apart) have passed within 12 mm of it and on beyond it with no hit in its cell in between; a hit there starts the count again. With drifting odometry, points seen long ago no longer lie where the robot now believes the walls are, and would otherwise close real gaps. 0: points are never forgotten."),
+        spec: spec("forget.misses", 0.0, 0.0, 20.0, "beams", true, "0 (the default): obstacle points are never forgotten. N > 0: an obstacle point is forgotten once this many beams (traced at least half a cell or a tenth of a radian apart) have passed within 12 mm of it and on beyond it with no hit in its cell in between; a hit there starts the count again. With drifting odometry, points seen long ago no longer lie where the robot now believes the walls are, and would otherwise close real gaps; 3 is what docs/noise.md measures (off by default: at noise scale 2 it let the robot into tighter spots and cost collisions)."),
         field: |s| &mut s.forget_misses,
     },
     Param {

@@ -12,7 +12,7 @@
 //! is judged by where its edges were actually seen, not by the cells they
 //! fell in, so a 2.5 cm grid still tells a 0.16 m gap from a 0.14 m one.
 //!
-//! **Forgetting.** With exact odometry every point lies on a real surface
+//! **Forgetting** (off unless `forget.misses` is above 0). With exact odometry every point lies on a real surface
 //! and a map that only gains obstacles would do. Under noise it does not:
 //! odometry drifts, so points seen long ago no longer lie where the robot
 //! now believes the walls are, and the nearest of many noisy readings of
@@ -38,9 +38,12 @@
 //!   and every run still ends (see [`super::termination`]).
 //!
 //! Without noise a beam seldom passes that near a point and on beyond it
-//! with no hit (only along a wall, at a grazing angle), and the
-//! navigator's results on seeds 0..1000 are those it had without
-//! forgetting (see `docs/noise.md`).
+//! with no hit (only along a wall, at a grazing angle): with
+//! `forget.misses = 3` the navigator's results on seeds 0..1000 without
+//! noise are those it has without forgetting. Under noise it reaches the
+//! goal a little more often, but at noise scale 2 it also gets into
+//! tighter spots and collides more often, so it is off by default (the
+//! numbers are in `docs/noise.md`).
 
 use super::grid::{walk_segment, Grid, OCCUPIED, SEEN, VISITED};
 use crate::controllers::Perception;
