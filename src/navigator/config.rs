@@ -75,6 +75,13 @@ pub struct NavigatorSettings {
     pub stall_s: f64,
     /// The extra cost, in steps, of a cell of the greatest sonar evidence.
     pub echo_weight: f64,
+    /// Beams that must cross an obstacle point with no hit before it is
+    /// forgotten (0: never).
+    pub forget_misses: f64,
+    /// How many times one map cell's obstacle may be forgotten.
+    pub forget_limit: f64,
+    /// A beam that read nothing crosses the points this near its sensor (m).
+    pub forget_empty_m: f64,
 }
 
 /// One parameter: its declaration and the setting it stands for.
@@ -107,7 +114,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.cell_m,
     },
     Param {
-        spec: spec("map.window_cells", 512.0, 64.0, 2048.0, "cells", false, "The map window's side in cells (about 15 bytes a cell); the window follows the robot and forgets what falls off."),
+        spec: spec("map.window_cells", 512.0, 64.0, 2048.0, "cells", false, "The map window's side in cells (about 19 bytes a cell); the window follows the robot and forgets what falls off."),
         field: |s| &mut s.window_cells,
     },
     Param {
@@ -226,6 +233,18 @@ const PARAMS: &[Param] = &[
         spec: spec("sonar.echo_weight", ECHO_WEIGHT, 0.0, 50.0, "1", true, "The extra cost, in steps, of a map cell of the greatest sonar evidence (many echoes' arcs crossed it, no cone did); it scales with the evidence. A soft cost: a route goes round what the sonar heard where it can, and through it where it must, and the verdict that the goal is out of reach never counts it. 0 ignores the echoes; a robot without rangers is not affected."),
         field: |s| &mut s.echo_weight,
     },
+    Param {
+        spec: spec("forget.misses", 0.0, 0.0, 20.0, "beams", true, "0 (the default): obstacle points are never forgotten. N > 0: an obstacle point is forgotten once this many beams (traced at least half a cell or a tenth of a radian apart) have passed within 12 mm of it and on beyond it with no hit in its cell in between; a hit there starts the count again. With drifting odometry, points seen long ago no longer lie where the robot now believes the walls are, and would otherwise close real gaps; 3 is what docs/noise.md measures (off by default: at noise scale 2 it let the robot into tighter spots and cost collisions)."),
+        field: |s| &mut s.forget_misses,
+    },
+    Param {
+        spec: spec("forget.limit", 3.0, 1.0, 20.0, "times", false, "How many times one map cell's obstacle may be forgotten; after that it stays (so that every run ends: see the termination argument)."),
+        field: |s| &mut s.forget_limit,
+    },
+    Param {
+        spec: spec("forget.empty_m", 0.1, 0.0, 1.0, "m", true, "A beam that read nothing counts as crossing the points this near its sensor (beyond it, a faint real reading may have drowned in the noise); a beam that hit something crosses those it passed 1.5 cm or more before the hit."),
+        field: |s| &mut s.forget_empty_m,
+    },
 ];
 
 /// The default of `sonar.echo_weight`.
@@ -283,6 +302,9 @@ impl NavigatorSettings {
             budget_cap_m: 0.0,
             stall_s: 0.0,
             echo_weight: 0.0,
+            forget_misses: 0.0,
+            forget_limit: 0.0,
+            forget_empty_m: 0.0,
         }
     }
 }

@@ -12,13 +12,17 @@
 //! - a learned lower bound of its cost to the goal, for the planner
 //!   (`0` = nothing learned);
 //! - the sonar's evidence that something lies in it (`0` = none), a soft
-//!   cost for the planner (`super::sonar`).
+//!   cost for the planner (`super::sonar`);
+//! - for forgetting (see [`super::mapping`]): where in the cell its
+//!   latest obstacle point fell, how many beams have crossed that point
+//!   since without a hit there (its *misses*), and how many times the
+//!   cell's obstacle has been forgotten.
 //!
 //! The window is `side × side` cells; the outermost ring of cells (the
 //! *frame*) is never mapped or entered, so that a cell's eight neighbours
-//! are always in the window. Memory is fixed at construction (7 bytes a
+//! are always in the window. Memory is fixed at construction (about 11 bytes a
 //! cell, plus the planner's 9): the default 512-cell window of 0.025 m
-//! cells covers 12.8 m × 12.8 m in 4.2 MB. When the robot comes within a
+//! cells covers 12.8 m × 12.8 m in 5.2 MB. When the robot comes within a
 //! quarter of the window of its edge, the window moves (by whole cells)
 //! so that it is centred between the robot and the goal again; what falls
 //! off is forgotten (obstacles the robot left behind more than half a
@@ -72,6 +76,16 @@ pub(crate) struct Grid {
     pub occupied_cells: u64,
     /// How many times a cell was marked blocked (only grows).
     pub blocked_cells: u64,
+    /// Where in each occupied cell its latest obstacle point fell, in
+    /// 256ths of the cell from its lower corner, per axis.
+    pub point: Vec<[u8; 2]>,
+    /// Beams that crossed each occupied cell's latest point since a hit
+    /// last fell in the cell.
+    pub misses: Vec<u8>,
+    /// How many times each cell's obstacle was forgotten.
+    pub forgets: Vec<u8>,
+    /// How many times a cell's obstacle was forgotten (only grows).
+    pub forgotten_cells: u64,
     /// The odometry-frame cells with anything mapped lie in `[lo, hi]`
     /// (empty while `lo > hi`).
     pub touched: (CellXy, CellXy),
@@ -94,6 +108,10 @@ impl Grid {
             seen_cells: 0,
             occupied_cells: 0,
             blocked_cells: 0,
+            point: vec![[0; 2]; n],
+            misses: vec![0; n],
+            forgets: vec![0; n],
+            forgotten_cells: 0,
             touched: ([i64::MAX; 2], [i64::MIN; 2]),
         };
         let c = grid.cell_of(centre);
@@ -189,6 +207,40 @@ impl Grid {
         true
     }
 
+    /// Records `p` (odometry frame, m), which lies in interior cell `i`
+    /// (odometry-frame cell `c`), as the cell's latest obstacle point: a
+    /// hit there, so nothing has missed it since.
+    #[inline]
+    pub fn set_point(&mut self, i: usize, c: CellXy, p: [f64; 2]) {
+        let h = self.cell_m;
+        let at = |k: usize| ((p[k] / h - c[k] as f64) * 256.0).clamp(0.0, 255.0) as u8;
+        self.point[i] = [at(0), at(1)];
+        self.misses[i] = 0;
+    }
+
+    /// The latest obstacle point of interior cell `i` (odometry frame, m;
+    /// to within a 256th of a cell).
+    #[inline]
+    pub fn point_of(&self, i: usize) -> [f64; 2] {
+        let c = self.cell_at(i);
+        let h = self.cell_m;
+        let at = |k: usize| (c[k] as f64 + (self.point[i][k] as f64 + 0.5) / 256.0) * h;
+        [at(0), at(1)]
+    }
+
+    /// Forgets interior cell `i`'s obstacle: it no longer holds a point
+    /// (the caller recomputes the clearances round it). Everything the
+    /// planner learned is forgotten too: its lower bounds of the cost to
+    /// the goal held for a map with this obstacle, and a map with fewer
+    /// obstacles may have cheaper routes.
+    pub fn forget(&mut self, i: usize) {
+        self.flags[i] &= !OCCUPIED;
+        self.misses[i] = 0;
+        self.forgets[i] = self.forgets[i].saturating_add(1);
+        self.forgotten_cells += 1;
+        self.learned.fill(0);
+    }
+
     /// Moves the window so that it is centred on `centre` (odometry frame,
     /// m): the cells still inside keep what they hold, the others start
     /// empty, and everything learned for planning is forgotten. Allocates
@@ -207,6 +259,9 @@ impl Grid {
         shift_layer(&mut self.flags, self.side, shift);
         shift_layer(&mut self.nearness, self.side, shift);
         shift_layer(&mut self.echo, self.side, shift);
+        shift_layer(&mut self.point, self.side, shift);
+        shift_layer(&mut self.misses, self.side, shift);
+        shift_layer(&mut self.forgets, self.side, shift);
         self.learned.fill(0);
         self.origin = new_origin;
         let s = self.side as i64 - 2;
@@ -356,6 +411,27 @@ mod tests {
         assert!(g.mark(inside, c, SEEN) && !g.mark(inside, c, SEEN));
         assert_eq!(g.seen_cells, 1);
         assert_eq!(g.touched, (c, c));
+    }
+
+    #[test]
+    fn a_cell_keeps_its_latest_point_to_a_256th_of_a_cell_and_forgetting_clears_it() {
+        let mut g = Grid::new(0.025, 64, [0.0, 0.0]);
+        let p = [0.0731, -0.0412];
+        let c = g.cell_of(p);
+        let i = g.interior_index_of(c).unwrap();
+        assert!(g.mark(i, c, OCCUPIED));
+        g.misses[i] = 2;
+        g.set_point(i, c, p);
+        assert_eq!(g.misses[i], 0, "a hit starts the misses again");
+        let q = g.point_of(i);
+        assert!((q[0] - p[0]).abs() <= 0.025 / 256.0 && (q[1] - p[1]).abs() <= 0.025 / 256.0);
+        g.learned[i] = 9;
+        g.forget(i);
+        assert_eq!(g.flags[i] & OCCUPIED, 0);
+        assert_eq!((g.forgets[i], g.forgotten_cells, g.learned[i]), (1, 1, 0));
+        // Mapped again, it counts as a new obstacle cell.
+        assert!(g.mark(i, c, OCCUPIED));
+        assert_eq!(g.occupied_cells, 2);
     }
 
     #[test]
