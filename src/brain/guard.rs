@@ -489,7 +489,7 @@ fn nearest_edge_normal(
 }
 
 /// The distance below which a sensor's reading saturates (m).
-fn min_range_m(response: &SensorResponse) -> f64 {
+pub(crate) fn min_range_m(response: &SensorResponse) -> f64 {
     match response {
         SensorResponse::Infrared(r) => r.min_range_m,
         SensorResponse::Linear(r) => r.min_range_m,

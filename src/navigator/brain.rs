@@ -11,6 +11,7 @@ use super::path::Plan;
 use super::planner::{CostTable, Planner, Query};
 use super::sensing::IrInterpretation;
 use super::termination::{GiveUp, Progress, Watchdog};
+use crate::brain::guard::min_range_m;
 use crate::brain::{
     Annotation, Brain, BrainError, BrainRobot, BrainSetup, ClearanceGuard, Frame, GuardSettings,
     Importance, Shape, StateInfo, Status, StepReport, Style,
@@ -161,6 +162,8 @@ pub struct NavigatorBrain {
     free_steps: u32,
     /// The cosine of each sensor's heading on the robot.
     sensor_cos: Vec<f64>,
+    /// Each sensor's minimum range (m): nearer, its reading saturates.
+    min_ranges_m: Vec<f64>,
     /// Whether the first step has looked for something near the body.
     start_checked: bool,
     /// While the robot drives straight out of a start with something near
@@ -259,6 +262,11 @@ impl NavigatorBrain {
             slide_commit_m: 0.0,
             free_steps: 0,
             sensor_cos: robot.sensors.iter().map(|s| s.heading_rad.cos()).collect(),
+            min_ranges_m: robot
+                .sensors
+                .iter()
+                .map(|s| min_range_m(&s.response))
+                .collect(),
             start_checked: false,
             start_way: None,
             start_slid_m: 0.0,
@@ -739,8 +747,15 @@ impl Brain for NavigatorBrain {
                 .filter(|&i| p.detections[i] && p.distances_m[i] <= START_NEAR_M)
                 .collect();
             let ahead_of_us: f64 = near.iter().map(|&i| self.sensor_cos[i]).sum();
+            // A reading at its sensor's minimum range, from a sensor
+            // looking ahead of abeam: what it reads may reach ahead of the
+            // sensor, in front of the body's flank, between two beams
+            // (Khepera III held-out map 1302); behind it, then.
+            let touching_ahead = near.iter().any(|&i| {
+                self.sensor_cos[i] > 0.0 && p.distances_m[i] <= self.min_ranges_m[i] + 1e-9
+            });
             self.start_way = (!near.is_empty()).then(|| {
-                if ahead_of_us > 0.5 {
+                if ahead_of_us > 0.5 || touching_ahead {
                     -1.0
                 } else if ahead_of_us < -0.5 || ahead {
                     1.0
@@ -749,11 +764,20 @@ impl Brain for NavigatorBrain {
                 }
             });
         }
-        let start_slide = self
-            .start_way
+        // The other way too, when that one is closed from the first step.
+        let start_ways = match self.start_way {
+            Some(way) if self.start_slid_m == 0.0 => [Some(way), Some(-way)],
+            way => [way, None],
+        };
+        let start_slide = start_ways
+            .into_iter()
+            .flatten()
             .filter(|_| self.start_slid_m < START_SLIDE_M)
             .map(|way| allow(straight(way)))
-            .filter(|a| a.v_m_s.abs() >= 0.1 * SLIDE_SPEED * self.follower.v_max);
+            .find(|a| a.v_m_s.abs() >= 0.1 * SLIDE_SPEED * self.follower.v_max);
+        if let Some(a) = start_slide {
+            self.start_way = Some(a.v_m_s.signum());
+        }
         if start_slide.is_none() {
             // Out, or no further that way: the follower and the
             // manoeuvres below take over for good.
@@ -924,7 +948,12 @@ mod tests {
     use crate::hal::RobotDescription;
 
     fn blocked_cells(brain: &NavigatorBrain) -> usize {
-        brain.grid.flags.iter().filter(|&&f| f & BLOCKED != 0).count()
+        brain
+            .grid
+            .flags
+            .iter()
+            .filter(|&&f| f & BLOCKED != 0)
+            .count()
     }
 
     #[test]
