@@ -9,15 +9,7 @@
 //! map gives a lower bound of its distance to the nearest mapped point:
 //! each cell's clearance is the distance from its centre to the nearest
 //! point, so `clearance(c) - |q - centre(c)|` bounds it from below for
-//! every cell `c`; the best of the nine cells around `q` (its own and
-//! the eight round it) is used. (It was the best of the four whose
-//! centres surround `q`: the bound then jumped by up to a cell as `q`
-//! crossed from one four to the next, more than the check lets a bound
-//! fall, and a robot sliding along a wall beside it was held in a pocket
-//! a few centimetres long: Khepera III random maps 234 and 852. The best
-//! of the 4 × 4 block round `q` smooths the jumps as well, but bounds
-//! nearer the points themselves, and a Khepera IV drove into a corner
-//! with it: held-out map 1467.) The
+//! every cell `c`; the best of the four cells around `q` is used. The
 //! bound may be up to half a cell diagonal low (9 mm for 2.5 cm cells),
 //! about what a surface between two mapped points a cell apart can lie
 //! nearer than the points themselves, so it stands for the distance to
@@ -109,14 +101,13 @@ impl BodyCheck {
     }
 
     /// A lower bound of the distance from `q` (odometry frame, m) to the
-    /// nearest mapped obstacle point, the best its cell and the eight
-    /// round it give; at most the map's reach.
+    /// nearest mapped obstacle point; at most the map's reach.
     pub fn bound(grid: &Grid, q: Vector2<f64>) -> f64 {
         let h = grid.cell_m;
-        let (i0, j0) = (floor_i64(q.x / h), floor_i64(q.y / h));
+        let (i0, j0) = (floor_i64(q.x / h - 0.5), floor_i64(q.y / h - 0.5));
         let mut best = f64::NEG_INFINITY;
-        for j in j0 - 1..=j0 + 1 {
-            for i in i0 - 1..=i0 + 1 {
+        for j in j0..=j0 + 1 {
+            for i in i0..=i0 + 1 {
                 let clear = grid
                     .interior_index_of([i, j])
                     .map_or(MAX_REACH_M, |c| grid.clearance_mm(c) as f64 / 1000.0)

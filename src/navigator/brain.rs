@@ -190,8 +190,6 @@ pub struct NavigatorBrain {
     manoeuvres: u64,
     blocked_plans: u64,
     off_route_plans: u64,
-    /// Where the robot last got stuck, and the radius it marked blocked.
-    last_block: Option<(Vector2<f64>, f64)>,
 }
 
 impl NavigatorBrain {
@@ -288,7 +286,6 @@ impl NavigatorBrain {
             manoeuvres: 0,
             blocked_plans: 0,
             off_route_plans: 0,
-            last_block: None,
         }
     }
 
@@ -425,12 +422,7 @@ impl NavigatorBrain {
     }
 
     /// Marks blocked the disc just ahead of the robot at `here` on its way
-    /// to `target` (never the robot's own cell): of the configured radius,
-    /// or, stuck again where it was last stuck (so the mark did not send it
-    /// round), [`BLOCK_GROWTH`] times the last one, up to
-    /// [`BLOCK_RADIUS_MAX_M`]. A robot pressed against a wall that closes
-    /// in ahead was otherwise sent along it again and again, round each
-    /// small disc, until it stalled (Khepera III random map 110).
+    /// to `target` (never the robot's own cell).
     fn block_towards(&mut self, here: Vector2<f64>, target: Vector2<f64>) {
         self.blocks += 1;
         let to = target - here;
@@ -440,16 +432,7 @@ impl NavigatorBrain {
         } else {
             here
         };
-        // Stuck again where it was last stuck: what holds it back is
-        // wider than it marked, so mark more, up to a limit.
-        let again = self
-            .last_block
-            .is_some_and(|(at, _)| (at - here).norm() < BLOCK_AGAIN_M);
-        let r = match self.last_block {
-            Some((_, r)) if again => (r * BLOCK_GROWTH).min(BLOCK_RADIUS_MAX_M),
-            _ => self.settings.block_radius_m,
-        };
-        self.last_block = Some((here, r));
+        let r = self.settings.block_radius_m;
         let g = &mut self.grid;
         let own = g.cell_of([here.x, here.y]);
         let lo = g.cell_of([centre.x - r, centre.y - r]);
@@ -576,13 +559,6 @@ const SLIDE_M: f64 = 0.5;
 
 /// A slide, once begun, goes on this far unless the checks stop it (m).
 const SLIDE_COMMIT_M: f64 = 0.06;
-
-/// Stuck again this near where it was last stuck (m)...
-const BLOCK_AGAIN_M: f64 = 0.05;
-/// ...it marks a disc this many times wider blocked...
-const BLOCK_GROWTH: f64 = 1.5;
-/// ...up to this radius (m).
-const BLOCK_RADIUS_MAX_M: f64 = 0.2;
 
 /// A robot that starts with a reading this near (m)...
 const START_NEAR_M: f64 = 0.05;
@@ -939,49 +915,5 @@ impl Brain for NavigatorBrain {
                 label: "heading to waypoint".into(),
             });
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::hal::RobotDescription;
-
-    fn blocked_cells(brain: &NavigatorBrain) -> usize {
-        brain
-            .grid
-            .flags
-            .iter()
-            .filter(|&&f| f & BLOCKED != 0)
-            .count()
-    }
-
-    #[test]
-    fn stuck_again_in_the_same_place_it_marks_a_wider_disc_up_to_a_limit() {
-        let robot = RobotDescription::khepera_iii();
-        let setup = BrainSetup {
-            robot: &robot,
-            start: Pose::default(),
-            goal: [1.0, 0.0],
-        };
-        let mut brain = NavigatorBrain::new(&setup, NavigatorSettings::default());
-        let (here, target) = (Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0));
-        let mut counts = Vec::new();
-        for _ in 0..8 {
-            brain.block_towards(here, target);
-            counts.push(blocked_cells(&brain));
-        }
-        assert!(counts[1] > counts[0] && counts[2] > counts[1], "{counts:?}");
-        // The radius stops growing: the last marks add nothing.
-        assert_eq!(counts[7], counts[6], "{counts:?}");
-        let r = BLOCK_RADIUS_MAX_M;
-        let disc_cells = core::f64::consts::PI * r * r / (brain.grid.cell_m * brain.grid.cell_m);
-        assert!((counts[7] as f64) < 1.2 * disc_cells, "{counts:?}");
-        // Stuck somewhere else, it starts again from the configured radius.
-        let before = blocked_cells(&brain);
-        brain.block_towards(Vector2::new(-1.0, 0.0), Vector2::new(-2.0, 0.0));
-        let r0 = brain.settings.block_radius_m;
-        let small = core::f64::consts::PI * r0 * r0 / (brain.grid.cell_m * brain.grid.cell_m);
-        assert!(((blocked_cells(&brain) - before) as f64) < 1.5 * small);
     }
 }
