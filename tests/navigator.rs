@@ -370,3 +370,17 @@ fn a_khepera_iv_hears_with_its_sonar_what_lies_beyond_infrared_range() {
         mapped_ahead(k3, 0.6, false, "obstacles")
     );
 }
+
+#[test]
+fn tight_starts_are_driven_out_of_without_a_collision() {
+    // Random maps whose start has something touching or nearly touching
+    // the body: 1302 (a corner in front of the left flank, read at the
+    // side sensor's minimum range: it backs out), 269 (touching on the
+    // right, where backing out is closed: it drives ahead instead).
+    let robot = RobotDescription::khepera_iii();
+    for seed in [1302, 269] {
+        let map = random_map(seed, &RandomMapSpec::default(), &robot);
+        let (end, t, _) = drive(&map);
+        assert_eq!(end, End::Goal, "seed {seed} at {t} s");
+    }
+}
