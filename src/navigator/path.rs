@@ -100,10 +100,9 @@ impl Plan {
             points[last] = goal;
         }
         let n = points.len();
-        let visible = |i: usize, j: usize| -> bool {
-            if j == i + 1 {
-                return true;
-            }
+        // Whether the shortcut from point `i` to point `j` may be taken;
+        // if so, what the cells it crosses hold.
+        let visible = |i: usize, j: usize| -> Option<Crossed> {
             let need = clearances[i..=j]
                 .iter()
                 .copied()
@@ -112,40 +111,45 @@ impl Plan {
                 .min(prefer_mm);
             // Nor through louder sonar echoes than the cells it replaces.
             let heard = echoes[i..=j].iter().copied().max().unwrap_or(0);
-            segment_clearance_mm(grid, points[i], points[j]) >= need
-                && segment_echo(grid, points[i], points[j]) <= heard.max(QUIET_ECHO)
+            let crossed = segment_cells(grid, points[i], points[j]);
+            (crossed.clearance_mm >= need && crossed.echo <= heard.max(QUIET_ECHO)).then_some(crossed)
         };
         let mut i = 0;
         self.waypoints.push(points[0]);
         while i + 1 < n {
             // The farthest point visible from `i`: doubling, then halving.
-            let mut good = i + 1;
+            // (The next point always is; what its segment crosses is
+            // worked out only if it is the one taken.)
+            let mut good = (i + 1, None);
             let mut probe = i + 2;
             let mut bad = n;
             while probe < n {
-                if visible(i, probe) {
-                    good = probe;
+                if let Some(crossed) = visible(i, probe) {
+                    good = (probe, Some(crossed));
                     probe = i + 2 * (probe - i);
                 } else {
                     bad = probe;
                     break;
                 }
             }
-            if bad == n && good < n - 1 && visible(i, n - 1) {
-                good = n - 1;
+            if bad == n && good.0 < n - 1 {
+                if let Some(crossed) = visible(i, n - 1) {
+                    good = (n - 1, Some(crossed));
+                }
             }
-            while bad - good > 1 {
-                let mid = (good + bad) / 2;
-                if visible(i, mid) {
-                    good = mid;
+            while bad - good.0 > 1 {
+                let mid = (good.0 + bad) / 2;
+                if let Some(crossed) = visible(i, mid) {
+                    good = (mid, Some(crossed));
                 } else {
                     bad = mid;
                 }
             }
+            let (good, crossed) = good;
+            let crossed = crossed.unwrap_or_else(|| segment_cells(grid, points[i], points[good]));
             self.waypoints.push(points[good]);
-            self.clearance_mm
-                .push(segment_clearance_mm(grid, points[i], points[good]));
-            self.echo.push(segment_echo(grid, points[i], points[good]));
+            self.clearance_mm.push(crossed.clearance_mm);
+            self.echo.push(crossed.echo);
             i = good;
         }
         self.next = 1;
@@ -229,30 +233,39 @@ impl Plan {
 /// Sonar evidence this low does not keep a shortcut out.
 const QUIET_ECHO: u8 = 16;
 
+/// What the cells a segment crosses hold: the least clearance and the
+/// greatest sonar evidence.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Crossed {
+    /// The smallest clearance (mm) of the cells crossed; cells beyond the
+    /// window count as clear (unknown is free).
+    pub clearance_mm: u8,
+    /// The greatest sonar evidence of the cells crossed; cells beyond the
+    /// window count as quiet.
+    pub echo: u8,
+}
+
+/// What the cells the segment from `a` to `b` crosses hold (one walk
+/// for both).
+pub(crate) fn segment_cells(grid: &Grid, a: Vector2<f64>, b: Vector2<f64>) -> Crossed {
+    let mut crossed = Crossed {
+        clearance_mm: 255,
+        echo: 0,
+    };
+    walk_segment(grid.cell_m, [a.x, a.y], [b.x, b.y], |c| {
+        if let Some(i) = grid.interior_index_of(c) {
+            crossed.clearance_mm = crossed.clearance_mm.min(grid.clearance_mm(i));
+            crossed.echo = crossed.echo.max(grid.echo[i]);
+        }
+        true
+    });
+    crossed
+}
+
 /// The greatest sonar evidence of the cells the segment from `a` to `b`
 /// crosses; cells beyond the window count as quiet.
 pub(crate) fn segment_echo(grid: &Grid, a: Vector2<f64>, b: Vector2<f64>) -> u8 {
-    let mut most = 0u8;
-    walk_segment(grid.cell_m, [a.x, a.y], [b.x, b.y], |c| {
-        if let Some(i) = grid.interior_index_of(c) {
-            most = most.max(grid.echo[i]);
-        }
-        true
-    });
-    most
-}
-
-/// The smallest clearance (mm) of the cells the segment from `a` to `b`
-/// crosses; cells beyond the window count as clear (unknown is free).
-pub(crate) fn segment_clearance_mm(grid: &Grid, a: Vector2<f64>, b: Vector2<f64>) -> u8 {
-    let mut least = 255u8;
-    walk_segment(grid.cell_m, [a.x, a.y], [b.x, b.y], |c| {
-        if let Some(i) = grid.interior_index_of(c) {
-            least = least.min(grid.clearance_mm(i));
-        }
-        true
-    });
-    least
+    segment_cells(grid, a, b).echo
 }
 
 /// Where `p` projects on the line from `a` to `b`: 0 at `a`, 1 at `b`.

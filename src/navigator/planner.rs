@@ -48,8 +48,9 @@ pub(crate) struct CostTable {
     /// Cells with a clearance below this (mm) are entered only to get
     /// farther from obstacles.
     pub hard_mm: u8,
-    /// `[straight, diagonal]` step costs by clearance (mm); `None` below `hard_mm`.
-    steps: Vec<Option<[u32; 2]>>,
+    /// `[straight, diagonal]` step costs by clearance (mm); `None` below
+    /// `hard_mm`. (An array of 256: indexed by a `u8`, never out of bounds.)
+    steps: [Option<[u32; 2]>; 256],
     escape: [u32; 2],
     /// `[straight, diagonal]` extra cost of a cell of the greatest sonar
     /// evidence (255); it scales with the cell's evidence.
@@ -85,9 +86,9 @@ impl CostTable {
         let cost = |base: u32, p: f64| (base as f64 * (1.0 + p)).round() as u32;
         CostTable {
             hard_mm,
-            steps: (0..=255u8)
-                .map(|c| penalty(c).map(|p| [cost(STRAIGHT, p), cost(DIAGONAL, p)]))
-                .collect(),
+            steps: core::array::from_fn(|c| {
+                penalty(c as u8).map(|p| [cost(STRAIGHT, p), cost(DIAGONAL, p)])
+            }),
             escape: [
                 cost(STRAIGHT, ESCAPE_PENALTY + soft_weight),
                 cost(DIAGONAL, ESCAPE_PENALTY + soft_weight),
@@ -381,7 +382,9 @@ impl Planner {
             }
             self.closed.push(node);
             self.expansions += 1;
-            if goal_inside.is_none() && (x == 1 || y == 1 || x == last || y == last) {
+            // Only a cell next to the frame has neighbours in it.
+            let by_frame = x == 1 || y == 1 || x == last || y == last;
+            if goal_inside.is_none() && by_frame {
                 let through = g.saturating_add(octile(x - gx, y - gy));
                 if exit_from.is_none_or(|(_, best)| through < best) {
                     exit_from = Some((node, through));
@@ -393,7 +396,7 @@ impl Planner {
             let avoid_blocked = query.avoid_blocked && grid.flags[i] & BLOCKED == 0;
             for (d, &(dx, dy)) in STEPS.iter().enumerate() {
                 let (nx, ny) = (x + dx, y + dy);
-                if nx < 1 || ny < 1 || nx > last || ny > last {
+                if by_frame && (nx < 1 || ny < 1 || nx > last || ny > last) {
                     continue;
                 }
                 let j = (i as isize + offsets[d]) as usize;
