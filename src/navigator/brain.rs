@@ -221,7 +221,15 @@ impl NavigatorBrain {
         let side = s.window_cells.round().clamp(16.0, 4096.0) as usize;
         let start = setup.start.position();
         let goal = Vector2::from(setup.goal);
-        let grid = Grid::new(cell, side, window_centre(start, goal, side as f64 * cell));
+        let forgetting = Forgetting {
+            misses: s.forget_misses.round().clamp(0.0, 255.0) as u8,
+            limit: s.forget_limit.round().clamp(0.0, 255.0) as u8,
+            empty_m: s.forget_empty_m,
+        };
+        let mut grid = Grid::new(cell, side, window_centre(start, goal, side as f64 * cell));
+        if forgetting.misses > 0 {
+            grid = grid.keeping_points();
+        }
         NavigatorBrain {
             settings: s,
             decoders: perceive::decoders(&robot.sensors),
@@ -242,11 +250,7 @@ impl NavigatorBrain {
             ),
             goal,
             grid,
-            mapper: Mapper::new(&robot.sensors, soft).with_forgetting(Forgetting {
-                misses: s.forget_misses.round().clamp(0.0, 255.0) as u8,
-                limit: s.forget_limit.round().clamp(0.0, 255.0) as u8,
-                empty_m: s.forget_empty_m,
-            }),
+            mapper: Mapper::new(&robot.sensors, soft).with_forgetting(forgetting),
             sonar: SonarMapper::new(&robot.rangers),
             planner: Planner::default(),
             normal: CostTable::new(squeeze_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty)

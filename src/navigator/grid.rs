@@ -13,10 +13,12 @@
 //!   (`0` = nothing learned);
 //! - the sonar's evidence that something lies in it (`0` = none), a soft
 //!   cost for the planner (`super::sonar`);
-//! - for forgetting (see [`super::mapping`]): where in the cell its
-//!   latest obstacle point fell, how many beams have crossed that point
-//!   since without a hit there (its *misses*), and how many times the
-//!   cell's obstacle has been forgotten.
+//! - for forgetting (see [`super::mapping`]), only in a grid made with
+//!   [`Grid::keeping_points`]: where in the cell its latest obstacle point
+//!   fell, how many beams have crossed that point since without a hit
+//!   there (its *misses*), and how many times the cell's obstacle has been
+//!   forgotten. Without forgetting these are never read, so a grid leaves
+//!   them out (a fresh navigator then zeroes 1 MB less).
 //!
 //! The window is `side × side` cells; the outermost ring of cells (the
 //! *frame*) is never mapped or entered, so that a cell's eight neighbours
@@ -77,7 +79,8 @@ pub(crate) struct Grid {
     /// How many times a cell was marked blocked (only grows).
     pub blocked_cells: u64,
     /// Where in each occupied cell its latest obstacle point fell, in
-    /// 256ths of the cell from its lower corner, per axis.
+    /// 256ths of the cell from its lower corner, per axis (empty, as are
+    /// `misses` and `forgets`, unless the grid [keeps points](Grid::keeping_points)).
     pub point: Vec<[u8; 2]>,
     /// Beams that crossed each occupied cell's latest point since a hit
     /// last fell in the cell.
@@ -93,7 +96,8 @@ pub(crate) struct Grid {
 
 impl Grid {
     /// An empty window of `side` cells (at least 8) of `cell_m` metres
-    /// centred on `centre` (odometry frame, m).
+    /// centred on `centre` (odometry frame, m), without the layers
+    /// forgetting needs.
     pub fn new(cell_m: f64, side: usize, centre: [f64; 2]) -> Self {
         let side = side.max(8);
         let n = side * side;
@@ -108,9 +112,9 @@ impl Grid {
             seen_cells: 0,
             occupied_cells: 0,
             blocked_cells: 0,
-            point: vec![[0; 2]; n],
-            misses: vec![0; n],
-            forgets: vec![0; n],
+            point: Vec::new(),
+            misses: Vec::new(),
+            forgets: Vec::new(),
             forgotten_cells: 0,
             touched: ([i64::MAX; 2], [i64::MIN; 2]),
         };
@@ -118,6 +122,21 @@ impl Grid {
         let half = (side / 2) as i64;
         grid.origin = [c[0] - half, c[1] - half];
         grid
+    }
+
+    /// This grid with the layers forgetting needs: each cell's latest
+    /// point, its misses and how often it was forgotten.
+    pub fn keeping_points(mut self) -> Self {
+        let n = self.side * self.side;
+        self.point = vec![[0; 2]; n];
+        self.misses = vec![0; n];
+        self.forgets = vec![0; n];
+        self
+    }
+
+    /// Whether the grid keeps each cell's latest point (for forgetting).
+    pub fn keeps_points(&self) -> bool {
+        !self.point.is_empty()
     }
 
     /// The odometry-frame cell containing `p`.
@@ -209,9 +228,13 @@ impl Grid {
 
     /// Records `p` (odometry frame, m), which lies in interior cell `i`
     /// (odometry-frame cell `c`), as the cell's latest obstacle point: a
-    /// hit there, so nothing has missed it since.
+    /// hit there, so nothing has missed it since. (Nothing, in a grid
+    /// that keeps no points.)
     #[inline]
     pub fn set_point(&mut self, i: usize, c: CellXy, p: [f64; 2]) {
+        if !self.keeps_points() {
+            return;
+        }
         let h = self.cell_m;
         let at = |k: usize| ((p[k] / h - c[k] as f64) * 256.0).clamp(0.0, 255.0) as u8;
         self.point[i] = [at(0), at(1)];
@@ -332,8 +355,11 @@ pub(crate) fn walk_segment(
 
 /// Moves a `side × side` layer's contents by `-shift` cells (cell
 /// `(x, y)` gets what `(x + sx, y + sy)` held; zero where that lies
-/// outside), in place.
+/// outside), in place. A layer left out (empty) stays empty.
 fn shift_layer<T: Copy + Default>(layer: &mut [T], side: usize, shift: [i64; 2]) {
+    if layer.is_empty() {
+        return;
+    }
     let s = side as i64;
     let [sx, sy] = shift;
     let (src_x, dst_x, len) = if sx >= 0 {
@@ -415,7 +441,7 @@ mod tests {
 
     #[test]
     fn a_cell_keeps_its_latest_point_to_a_256th_of_a_cell_and_forgetting_clears_it() {
-        let mut g = Grid::new(0.025, 64, [0.0, 0.0]);
+        let mut g = Grid::new(0.025, 64, [0.0, 0.0]).keeping_points();
         let p = [0.0731, -0.0412];
         let c = g.cell_of(p);
         let i = g.interior_index_of(c).unwrap();

@@ -244,7 +244,8 @@ impl Mapper {
     /// the cells that missed often enough and have been forgotten fewer
     /// times than the limit.
     fn contradict(&self, grid: &mut Grid, from: [f64; 2], dir: [f64; 2], clear: f64) {
-        if clear <= 0.0 {
+        // (A grid that keeps no points has none to forget.)
+        if clear <= 0.0 || !grid.keeps_points() {
             return;
         }
         let f = self.forgetting;
@@ -521,7 +522,7 @@ mod tests {
     #[test]
     fn a_point_crossed_often_enough_with_no_hit_is_forgotten_and_its_clearances_go() {
         let mut mapper = forgetting_mapper(3, 2);
-        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
+        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]).keeping_points();
         // Sensor 4 sits 0.074 m ahead of the centre: a point at x = 0.1.
         let points = ahead(&mut mapper, &mut grid, &pose_at(1), 0.101);
         assert_eq!(points.len(), 1);
@@ -557,7 +558,7 @@ mod tests {
     #[test]
     fn points_near_the_sensor_are_never_forgotten() {
         let mut mapper = forgetting_mapper(1, 5);
-        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
+        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]).keeping_points();
         let points = ahead(&mut mapper, &mut grid, &pose_at(4), 0.04);
         let p = points[0];
         let i = grid.interior_index_of(grid.cell_of([p.x, p.y])).unwrap();
@@ -578,7 +579,7 @@ mod tests {
         // The termination argument: a cell newly holds an obstacle point
         // at most `limit + 1` times while the window stays put.
         let mut mapper = forgetting_mapper(1, 2);
-        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]);
+        let mut grid = Grid::new(0.025, 128, [0.0, 0.0]).keeping_points();
         let p = ahead(&mut mapper, &mut grid, &pose_at(1), 0.101)[0];
         let i = grid.interior_index_of(grid.cell_of([p.x, p.y])).unwrap();
         for _ in 0..10 {
