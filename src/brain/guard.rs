@@ -84,9 +84,10 @@ pub struct Intervention {
 #[derive(Debug, Clone)]
 pub struct ClearanceGuard {
     settings: GuardSettings,
-    /// The body's corners (robot frame) and each edge's outward unit normal.
+    /// The body's corners (robot frame).
     corners: Vec<Vector2<f64>>,
-    normals: Vec<Vector2<f64>>,
+    /// The body's edges, from each corner to the next.
+    edges: Vec<Edge>,
     reach_m: f64,
     decoders: Decoders,
     /// Each sensor's minimum range (m).
@@ -108,6 +109,19 @@ pub struct ClearanceGuard {
     depths_now: Vec<f64>,
     wheel_radius_m: f64,
     wheel_base_m: f64,
+}
+
+/// One edge of the body, for the distance to it.
+#[derive(Debug, Clone, Copy)]
+struct Edge {
+    /// Its first corner (robot frame).
+    from: Vector2<f64>,
+    /// Its outward unit normal.
+    normal: Vector2<f64>,
+    /// From its first corner to its second.
+    along: Vector2<f64>,
+    /// `along`'s squared length.
+    length2: f64,
 }
 
 /// Motion samples along the horizon.
@@ -182,6 +196,17 @@ impl ClearanceGuard {
                 (at, [nearest_edge_normal(&corners, &normals, at)])
             })
             .collect();
+        let edges = (0..corners.len())
+            .map(|i| {
+                let along = corners[(i + 1) % corners.len()] - corners[i];
+                Edge {
+                    from: corners[i],
+                    normal: normals[i],
+                    along,
+                    length2: along.norm_squared(),
+                }
+            })
+            .collect();
         let neighbours = neighbouring_sensors(robot);
         let width = robot.body.iter().map(|p| p[1].abs()).fold(0.0, f64::max) * 2.0;
         ClearanceGuard {
@@ -189,7 +214,7 @@ impl ClearanceGuard {
             neighbours,
             join_m: width,
             corners,
-            normals,
+            edges,
             reach_m: robot.body_radius_m(),
             decoders: perceive::decoders(&robot.sensors),
             min_ranges_m: robot
@@ -311,18 +336,14 @@ impl ClearanceGuard {
     /// The signed distance from `q` (body frame) to the body polygon:
     /// negative inside, by how deep.
     fn distance_to_body(&self, q: Vector2<f64>) -> f64 {
-        let n = self.corners.len();
         let mut outside = f64::INFINITY;
         let mut depth = f64::NEG_INFINITY;
-        for i in 0..n {
-            let a = self.corners[i];
-            let across = self.normals[i].dot(&(q - a));
+        for e in &self.edges {
+            let across = e.normal.dot(&(q - e.from));
             depth = depth.max(across);
             if across > 0.0 {
-                let b = self.corners[(i + 1) % n];
-                let u = b - a;
-                let t = ((q - a).dot(&u) / u.norm_squared()).clamp(0.0, 1.0);
-                outside = outside.min((a + u * t - q).norm());
+                let t = ((q - e.from).dot(&e.along) / e.length2).clamp(0.0, 1.0);
+                outside = outside.min((e.from + e.along * t - q).norm());
             }
         }
         if depth > 0.0 {
