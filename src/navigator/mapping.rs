@@ -299,7 +299,14 @@ impl Mapper {
                 let cell = [c[0] + dx, c[1] + dy];
                 grid.interior_index_of(cell).is_some_and(|i| {
                     let centre = grid.centre_of(cell);
-                    let d_mm = (centre[0] - p[0]).hypot(centre[1] - p[1]) * 1000.0;
+                    let (dx, dy) = (centre[0] - p[0], centre[1] - p[1]);
+                    let held_m = (grid.clearance_mm(i) as f64 - 1.0) / 1000.0;
+                    // Clearly no nearer (the slack is far above rounding):
+                    // no need for the exact distance.
+                    if held_m <= 0.0 || dx * dx + dy * dy > held_m * held_m * (1.0 + 1e-6) {
+                        return false;
+                    }
+                    let d_mm = dx.hypot(dy) * 1000.0;
                     d_mm + 1.0 < grid.clearance_mm(i) as f64
                 })
             })
