@@ -112,7 +112,8 @@ impl Plan {
             // Nor through louder sonar echoes than the cells it replaces.
             let heard = echoes[i..=j].iter().copied().max().unwrap_or(0);
             let crossed = segment_cells(grid, points[i], points[j]);
-            (crossed.clearance_mm >= need && crossed.echo <= heard.max(QUIET_ECHO)).then_some(crossed)
+            (crossed.clearance_mm >= need && crossed.echo <= heard.max(QUIET_ECHO))
+                .then_some(crossed)
         };
         let mut i = 0;
         self.waypoints.push(points[0]);

@@ -361,6 +361,10 @@ impl Planner {
             .max(grid.learned[start]);
         self.open.reset(h0);
         self.open.push(h0, start as u32);
+        // What the search reads of each neighbour, every layer `n` long
+        // (so that one bounds check covers them all).
+        let (flags, nearness, echo) = (&grid.flags[..n], &grid.nearness[..n], &grid.echo[..n]);
+        let (visits, parent) = (&mut self.visits[..n], &mut self.parent[..n]);
         let mut exit_from: Option<(u32, u32)> = None;
         let mut found: Option<(usize, u32)> = None;
         while let Some((f, node)) = self.open.pop() {
@@ -369,12 +373,12 @@ impl Planner {
                 break;
             }
             let i = node as usize;
-            let v = self.visits[i];
+            let v = visits[i];
             if visit::closed(v) {
                 continue; // expanded already, from a cheaper entry
             }
             let g = visit::g(v);
-            self.visits[i] = visit::new(gen, g, true);
+            visits[i] = visit::new(gen, g, true);
             let (x, y) = ((i % side) as i64, (i / side) as i64);
             if goal_inside.is_some() && (x - gx).abs() <= tolerance && (y - gy).abs() <= tolerance {
                 found = Some((i, g));
@@ -391,30 +395,30 @@ impl Planner {
                     self.open.push(through, EXIT);
                 }
             }
-            let here = grid.clearance_mm(i);
+            let here = 255 - nearness[i];
             // Out of a blocked cell the robot may move into others.
-            let avoid_blocked = query.avoid_blocked && grid.flags[i] & BLOCKED == 0;
+            let avoid_blocked = query.avoid_blocked && flags[i] & BLOCKED == 0;
             for (d, &(dx, dy)) in STEPS.iter().enumerate() {
                 let (nx, ny) = (x + dx, y + dy);
                 if by_frame && (nx < 1 || ny < 1 || nx > last || ny > last) {
                     continue;
                 }
                 let j = (i as isize + offsets[d]) as usize;
-                if avoid_blocked && grid.flags[j] & BLOCKED != 0 {
+                if avoid_blocked && flags[j] & BLOCKED != 0 {
                     continue;
                 }
-                let there = grid.clearance_mm(j);
+                let there = 255 - nearness[j]; // its clearance (mm)
                 let diagonal = (d >= 4) as usize;
                 let step = match costs.steps[there as usize] {
                     Some(c) => c[diagonal],
                     None if there >= here => costs.escape[diagonal],
                     None => continue,
-                } + ((costs.echo[diagonal] * grid.echo[j] as u32) >> 8);
+                } + ((costs.echo[diagonal] * echo[j] as u32) >> 8);
                 let ng = g.saturating_add(step).min(MAX_G);
-                let v = self.visits[j];
+                let v = visits[j];
                 if visit::stamp(v) != gen || ng < visit::g(v) {
-                    self.visits[j] = visit::new(gen, ng, false);
-                    self.parent[j] = d as u8;
+                    visits[j] = visit::new(gen, ng, false);
+                    parent[j] = d as u8;
                     let h = octile(nx - gx, ny - gy)
                         .saturating_sub(slack)
                         .max(grid.learned[j]);
