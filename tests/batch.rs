@@ -73,6 +73,50 @@ fn random_maps_are_reproducible_and_load() {
     sobot_map::load(&dir.path().join("random_0041.toml"));
 }
 
+#[test]
+fn random_maps_for_another_robot_name_it_and_replay_its_batch_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let maps = dir.path().join("maps");
+    sobot()
+        .args([
+            "random",
+            "--seed",
+            "5",
+            "--count",
+            "3",
+            "--robot",
+            "khepera-iv",
+            "--out",
+        ])
+        .arg(&maps)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(maps.join("random_0006.toml")).unwrap();
+    assert!(text.contains("robot = \"khepera-iv\"\n"), "{text}");
+    // The written maps give the rows the batch gives for those seeds on that robot.
+    let run = |source: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        sobot()
+            .arg("batch")
+            .args(source)
+            .args(["--max-time", "20", "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        std::fs::read_to_string(out).unwrap()
+    };
+    let from_files = run(&["--maps", maps.to_str().unwrap()], "files.csv");
+    let from_seeds = run(&["--seeds", "5..8", "--robot", "khepera-iv"], "seeds.csv");
+    assert_eq!(from_files, from_seeds);
+    let khepera_iii = run(&["--seeds", "5..8"], "k3.csv");
+    assert_ne!(from_files, khepera_iii, "the robot is not the Khepera III");
+    sobot()
+        .args(["random", "--seed", "5", "--robot", "khepera-v"])
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("did you mean `khepera-iv`"));
+}
+
 mod sobot_map {
     pub fn load(path: &std::path::Path) {
         sobot::map::Map::load(path).expect("a generated map loads");
