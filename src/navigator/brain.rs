@@ -529,55 +529,44 @@ impl NavigatorBrain {
         }
         let origin = [lo[0] as f64 * g.cell_m, lo[1] as f64 * g.cell_m];
         let cell_m = g.cell_m * k as f64;
-        out.push(Annotation {
+        let layer = |values: Vec<u8>,
+                     color: [u8; 3],
+                     importance: Importance,
+                     label: &'static str| Annotation {
             frame: Frame::Odometry,
             shape: Shape::Grid {
                 origin,
                 cell_m,
                 columns,
-                values: known,
+                values,
             },
             style: Style {
-                color: [90, 160, 90],
+                color,
                 width_px: 1.0,
                 dashed: false,
             },
-            importance: Importance::Detail,
-            label: "map: seen, visited".into(),
-        });
-        out.push(Annotation {
-            frame: Frame::Odometry,
-            shape: Shape::Grid {
-                origin,
-                cell_m,
-                columns,
-                values: obstacles,
-            },
-            style: Style {
-                color: [60, 60, 60],
-                width_px: 1.0,
-                dashed: false,
-            },
-            importance: Importance::Primary,
-            label: "map: obstacles, keep-out zone".into(),
-        });
+            importance,
+            label: label.into(),
+        };
+        out.push(layer(
+            known,
+            [90, 160, 90],
+            Importance::Detail,
+            "map: seen, visited",
+        ));
+        out.push(layer(
+            obstacles,
+            [60, 60, 60],
+            Importance::Primary,
+            "map: obstacles, keep-out zone",
+        ));
         if echoes.iter().any(|&e| e > 0) {
-            out.push(Annotation {
-                frame: Frame::Odometry,
-                shape: Shape::Grid {
-                    origin,
-                    cell_m,
-                    columns,
-                    values: echoes,
-                },
-                style: Style {
-                    color: [150, 60, 190],
-                    width_px: 1.0,
-                    dashed: false,
-                },
-                importance: Importance::Detail,
-                label: "map: sonar echoes".into(),
-            });
+            out.push(layer(
+                echoes,
+                [150, 60, 190],
+                Importance::Detail,
+                "map: sonar echoes",
+            ));
         }
     }
 }
