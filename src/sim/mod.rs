@@ -165,6 +165,9 @@ pub struct RobotResult {
     pub final_estimate_error_m: Option<f64>,
     /// Its brain's states, with their colours, for legends.
     pub states: &'static [StateInfo],
+    /// Why its brain stopped it, when the outcome is `fault`: the brain's
+    /// own message (which sensor or encoder failed, and how it showed).
+    pub fault: Option<String>,
 }
 
 /// A finished run. With one robot the top-level figures are that robot's;
@@ -240,6 +243,9 @@ pub struct RobotSummary {
     pub sim_time_s: f64,
     /// Length of its path (m).
     pub path_length_m: f64,
+    /// Why its brain stopped it, when its outcome is `fault`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fault: Option<String>,
 }
 
 /// The one-line summary of a run, as `sobot run --json` prints it.
@@ -255,6 +261,10 @@ pub struct Summary<'a> {
     pub sim_time_s: f64,
     /// Length of the true path (m).
     pub path_length_m: f64,
+    /// Why the brain stopped the robot, when the outcome is `fault` (with
+    /// several robots, the first that faulted).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fault: Option<&'a str>,
     /// Each robot's outcome, on maps with several robots.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robots: Option<Vec<RobotSummary>>,
@@ -275,6 +285,7 @@ impl RunResult {
                     steps: r.steps,
                     sim_time_s: r.sim_time_s,
                     path_length_m: r.path_length_m,
+                    fault: r.fault.clone(),
                 })
                 .collect()
         });
@@ -284,6 +295,7 @@ impl RunResult {
             steps: self.steps,
             sim_time_s: self.sim_time_s,
             path_length_m: self.path_length_m,
+            fault: self.robots.iter().find_map(|r| r.fault.as_deref()),
             robots,
             brain: self.brain.clone(),
         }
@@ -361,6 +373,8 @@ struct Agent {
     body_radius_m: f64,
     command: Command,
     outcome: Option<(Outcome, u64)>,
+    /// The brain's message when it stopped on a fault.
+    fault: Option<String>,
     /// The noise and faults between its brain and its body; `None` (and
     /// nothing wrapped) without noise. Boxed: the streams' buffers are
     /// large, and most runs have none.
@@ -484,6 +498,7 @@ impl Simulation {
                 body_radius_m: r.description.body_radius_m(),
                 command: Command::default(),
                 outcome: None,
+                fault: None,
                 noise: None,
             })
             .collect();
@@ -603,8 +618,9 @@ impl Simulation {
                         Status::Unreachable => agent.outcome = Some((Outcome::Unreachable, step)),
                     }
                 }
-                Err(_) => {
+                Err(error) => {
                     agent.outcome = Some((Outcome::Fault, step));
+                    agent.fault = Some(error.to_string());
                 }
             }
         };
@@ -742,6 +758,7 @@ impl Simulation {
                         .norm(),
                     final_estimate_error_m: estimate_error,
                     states: a.brain.states(),
+                    fault: a.fault.clone(),
                 }
             })
             .collect();

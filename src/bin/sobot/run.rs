@@ -143,14 +143,25 @@ pub(crate) fn run(args: &RunArgs) -> Result<()> {
     if args.json {
         println!("{}", serde_json::to_string(&s)?);
     } else {
+        let why = |fault: Option<&str>| fault.map(|f| format!(": {f}")).unwrap_or_default();
         println!(
-            "{}: {} after {} steps ({:.2} s simulated), path {:.3} m",
-            s.map, s.outcome, s.steps, s.sim_time_s, s.path_length_m
+            "{}: {} after {} steps ({:.2} s simulated), path {:.3} m{}",
+            s.map,
+            s.outcome,
+            s.steps,
+            s.sim_time_s,
+            s.path_length_m,
+            why(s.fault)
         );
         for r in s.robots.iter().flatten() {
             println!(
-                "  robot {}: {} after {} steps ({:.2} s), path {:.3} m",
-                r.robot, r.outcome, r.steps, r.sim_time_s, r.path_length_m
+                "  robot {}: {} after {} steps ({:.2} s), path {:.3} m{}",
+                r.robot,
+                r.outcome,
+                r.steps,
+                r.sim_time_s,
+                r.path_length_m,
+                why(r.fault.as_deref())
             );
         }
         match &args.gif {
