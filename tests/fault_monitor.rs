@@ -40,10 +40,16 @@ fn an_encoder_that_stops_at_5_s_stops_the_run_with_a_fault() {
     let t = seconds(&summary);
     assert!((5.0..5.5).contains(&t), "{summary}");
     // The summary says which part failed, as the JSON does.
-    assert!(summary.contains(": fault monitor: the left encoder stopped"), "{summary}");
+    assert!(
+        summary.contains(": fault monitor: the left encoder stopped"),
+        "{summary}"
+    );
     let json: serde_json::Value =
         serde_json::from_str(&run_maze(&["--noise", &file, "--json"])).unwrap();
-    assert!(json["fault"].as_str().unwrap().contains("left encoder"), "{json}");
+    assert!(
+        json["fault"].as_str().unwrap().contains("left encoder"),
+        "{json}"
+    );
     // Without the monitor the brain drives on, blind to its own motion.
     let summary = run_maze(&["--noise", &file, "--set", "monitor.enabled=0"]);
     assert!(!summary.contains("fault"), "{summary}");
@@ -56,7 +62,10 @@ fn a_sensor_that_drops_out_under_noise_stops_the_run_with_a_fault() {
     assert!(summary.starts_with("maze: fault after"), "{summary}");
     let t = seconds(&summary);
     assert!((5.0..8.0).contains(&t), "{summary}");
-    assert!(summary.contains("sensor 3"), "the summary names the sensor: {summary}");
+    assert!(
+        summary.contains("sensor 3"),
+        "the summary names the sensor: {summary}"
+    );
     // The same noise without the fault reaches the goal.
     let summary = run_maze(&["--noise", "realistic"]);
     assert!(summary.starts_with("maze: goal after"), "{summary}");
