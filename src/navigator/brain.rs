@@ -12,6 +12,7 @@ use super::planner::{CostTable, Planner, Query};
 use super::sensing::IrInterpretation;
 use super::sonar::SonarMapper;
 use super::termination::{GiveUp, Progress, Watchdog};
+use super::vanished::VanishWatch;
 use crate::brain::guard::min_range_m;
 use crate::brain::{
     Annotation, Brain, BrainError, BrainRobot, BrainSetup, ClearanceGuard, Frame, GuardSettings,
@@ -128,6 +129,9 @@ pub struct NavigatorBrain {
     readings: Vec<u32>,
     /// Which decoded IR hits are obstacles rather than noise.
     sensing: IrInterpretation,
+    /// Near readings that vanish while the robot stands still: a failed
+    /// sensor (with `monitor.enabled`).
+    vanish: VanishWatch,
     /// The last sonar ranges, one per ranger (m).
     ranges_m: Vec<f64>,
     /// Whether `ranges_m` was read this step (the robot has rangers and
@@ -227,6 +231,7 @@ impl NavigatorBrain {
             decoders: perceive::decoders(&robot.sensors),
             readings: vec![0; n],
             sensing: IrInterpretation::new(&robot.sensors, s.ir_noise_sd),
+            vanish: VanishWatch::new(n),
             ranges_m: vec![f64::INFINITY; robot.rangers.len()],
             ranged: false,
             perception: Perception {
@@ -634,6 +639,14 @@ impl Brain for NavigatorBrain {
             return Err(e);
         }
         let pose = self.odometry.pose;
+        if self.settings.fault_monitor >= 0.5 {
+            if let Some(i) = self.vanish.check(&pose, &self.perception) {
+                let _ = robot.set_wheel_drive_rates(0.0, 0.0);
+                return Err(BrainError::Fault(format!(
+                    "navigator: sensor {i}'s near reading vanished while the robot stood still"
+                )));
+            }
+        }
         let here = pose.position();
         self.driven_m += (here - self.last_position).norm();
         self.last_position = here;

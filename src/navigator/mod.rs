@@ -81,6 +81,7 @@ mod planner;
 mod sensing;
 mod sonar;
 mod termination;
+mod vanished;
 
 pub use brain::{NavState, NavigatorBrain, NavigatorStats};
 pub use config::NavigatorSettings;
