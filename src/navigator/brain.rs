@@ -4,6 +4,7 @@
 use super::body::BodyCheck;
 use super::config::NavigatorSettings;
 use super::follower::Follower;
+use super::gaps::GapGuard;
 use super::grid::{Grid, BLOCKED, OCCUPIED, SEEN, VISITED};
 use super::manoeuvre::Manoeuvre;
 use super::mapping::{Forgetting, Mapper, MAX_REACH_M};
@@ -132,6 +133,8 @@ pub struct NavigatorBrain {
     /// Near readings that vanish while the robot stands still: a failed
     /// sensor (with `monitor.enabled`).
     vanish: VanishWatch,
+    /// The readings the guard chooses commands by: gaps beside near readings guarded.
+    gaps: GapGuard,
     /// The last sonar ranges, one per ranger (m).
     ranges_m: Vec<f64>,
     /// Whether `ranges_m` was read this step (the robot has rangers and
@@ -232,6 +235,7 @@ impl NavigatorBrain {
             readings: vec![0; n],
             sensing: IrInterpretation::new(&robot.sensors, s.ir_noise_sd),
             vanish: VanishWatch::new(n),
+            gaps: GapGuard::new(robot),
             ranges_m: vec![f64::INFINITY; robot.rangers.len()],
             ranged: false,
             perception: Perception {
@@ -730,7 +734,12 @@ impl Brain for NavigatorBrain {
         // Kept clear of what the sensors read and of what the map holds;
         // where that holds most of the command back, a manoeuvre; with none
         // that makes progress for a while, the way ahead is blocked.
-        self.guard.observe(&self.readings);
+        if self.settings.fault_monitor >= 0.5 {
+            self.guard
+                .observe(self.gaps.readings(&self.readings, &self.perception));
+        } else {
+            self.guard.observe(&self.readings);
+        }
         self.body.prepare(&self.grid, &pose);
         let (guard, body, grid) = (&self.guard, &self.body, &self.grid);
         let allow = |c: Command| body.limit(grid, guard.limit(c).0).0;

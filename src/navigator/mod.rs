@@ -73,6 +73,7 @@ mod body;
 mod brain;
 mod config;
 mod follower;
+mod gaps;
 mod grid;
 mod manoeuvre;
 mod mapping;
