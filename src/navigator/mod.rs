@@ -51,8 +51,12 @@
 //! would come nearer than the stop distance along the commanded motion,
 //! inside a [`FaultMonitored`] layer (`src/brain/fault_monitor.rs`,
 //! `monitor.enabled`), which stops the robot with outcome `fault` when a
-//! sensor or an encoder fails. Under noise, `sensing.rs` tells obstacles
-//! from noise at the floor of the IR sensors' range.
+//! sensor or an encoder fails. With the monitor on, the navigator adds
+//! two rules of its own: a near reading that vanishes while the robot
+//! stands still is a failed sensor (`vanished.rs`), and beside a sensor
+//! long silent a very near reading is taken to reach into its beam when
+//! commands are chosen (`gaps.rs`). Under noise, `sensing.rs` tells
+//! obstacles from noise at the floor of the IR sensors' range.
 //!
 //! ```
 //! use sobot::brain::{BrainConfig, BrainSetup};
