@@ -4,6 +4,7 @@
 use super::body::BodyCheck;
 use super::config::NavigatorSettings;
 use super::follower::Follower;
+use super::gaps::GapGuard;
 use super::grid::{Grid, BLOCKED, OCCUPIED, SEEN, VISITED};
 use super::manoeuvre::Manoeuvre;
 use super::mapping::{Forgetting, Mapper, MAX_REACH_M};
@@ -12,6 +13,7 @@ use super::planner::{CostTable, Planner, Query};
 use super::sensing::IrInterpretation;
 use super::sonar::SonarMapper;
 use super::termination::{GiveUp, Progress, Watchdog};
+use super::vanished::VanishWatch;
 use crate::brain::guard::min_range_m;
 use crate::brain::{
     Annotation, Brain, BrainError, BrainRobot, BrainSetup, ClearanceGuard, Frame, GuardSettings,
@@ -128,6 +130,11 @@ pub struct NavigatorBrain {
     readings: Vec<u32>,
     /// Which decoded IR hits are obstacles rather than noise.
     sensing: IrInterpretation,
+    /// Near readings that vanish while the robot stands still: a failed
+    /// sensor (with `monitor.enabled`).
+    vanish: VanishWatch,
+    /// The readings the guard chooses commands by: gaps beside near readings guarded.
+    gaps: GapGuard,
     /// The last sonar ranges, one per ranger (m).
     ranges_m: Vec<f64>,
     /// Whether `ranges_m` was read this step (the robot has rangers and
@@ -235,6 +242,8 @@ impl NavigatorBrain {
             decoders: perceive::decoders(&robot.sensors),
             readings: vec![0; n],
             sensing: IrInterpretation::new(&robot.sensors, s.ir_noise_sd),
+            vanish: VanishWatch::new(n),
+            gaps: GapGuard::new(robot),
             ranges_m: vec![f64::INFINITY; robot.rangers.len()],
             ranged: false,
             perception: Perception {
@@ -627,6 +636,14 @@ impl Brain for NavigatorBrain {
             return Err(e);
         }
         let pose = self.odometry.pose;
+        if self.settings.fault_monitor >= 0.5 {
+            if let Some(i) = self.vanish.check(&pose, &self.perception) {
+                let _ = robot.set_wheel_drive_rates(0.0, 0.0);
+                return Err(BrainError::Fault(format!(
+                    "navigator: sensor {i}'s near reading vanished while the robot stood still"
+                )));
+            }
+        }
         let here = pose.position();
         self.driven_m += (here - self.last_position).norm();
         self.last_position = here;
@@ -710,7 +727,12 @@ impl Brain for NavigatorBrain {
         // Kept clear of what the sensors read and of what the map holds;
         // where that holds most of the command back, a manoeuvre; with none
         // that makes progress for a while, the way ahead is blocked.
-        self.guard.observe(&self.readings);
+        if self.settings.fault_monitor >= 0.5 {
+            self.guard
+                .observe(self.gaps.readings(&self.readings, &self.perception));
+        } else {
+            self.guard.observe(&self.readings);
+        }
         self.body.prepare(&self.grid, &pose);
         let (guard, body, grid) = (&self.guard, &self.body, &self.grid);
         let allow = |c: Command| body.limit(grid, guard.limit(c).0).0;
