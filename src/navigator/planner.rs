@@ -48,8 +48,9 @@ pub(crate) struct CostTable {
     /// Cells with a clearance below this (mm) are entered only to get
     /// farther from obstacles.
     pub hard_mm: u8,
-    /// `[straight, diagonal]` step costs by clearance (mm); `None` below `hard_mm`.
-    steps: Vec<Option<[u32; 2]>>,
+    /// `[straight, diagonal]` step costs by clearance (mm); `None` below
+    /// `hard_mm`. (An array of 256: indexed by a `u8`, never out of bounds.)
+    steps: [Option<[u32; 2]>; 256],
     escape: [u32; 2],
     /// `[straight, diagonal]` extra cost of a cell of the greatest sonar
     /// evidence (255); it scales with the cell's evidence.
@@ -85,9 +86,9 @@ impl CostTable {
         let cost = |base: u32, p: f64| (base as f64 * (1.0 + p)).round() as u32;
         CostTable {
             hard_mm,
-            steps: (0..=255u8)
-                .map(|c| penalty(c).map(|p| [cost(STRAIGHT, p), cost(DIAGONAL, p)]))
-                .collect(),
+            steps: core::array::from_fn(|c| {
+                penalty(c as u8).map(|p| [cost(STRAIGHT, p), cost(DIAGONAL, p)])
+            }),
             escape: [
                 cost(STRAIGHT, ESCAPE_PENALTY + soft_weight),
                 cost(DIAGONAL, ESCAPE_PENALTY + soft_weight),
@@ -360,6 +361,10 @@ impl Planner {
             .max(grid.learned[start]);
         self.open.reset(h0);
         self.open.push(h0, start as u32);
+        // What the search reads of each neighbour, every layer `n` long
+        // (so that one bounds check covers them all).
+        let (flags, nearness, echo) = (&grid.flags[..n], &grid.nearness[..n], &grid.echo[..n]);
+        let (visits, parent) = (&mut self.visits[..n], &mut self.parent[..n]);
         let mut exit_from: Option<(u32, u32)> = None;
         let mut found: Option<(usize, u32)> = None;
         while let Some((f, node)) = self.open.pop() {
@@ -368,12 +373,12 @@ impl Planner {
                 break;
             }
             let i = node as usize;
-            let v = self.visits[i];
+            let v = visits[i];
             if visit::closed(v) {
                 continue; // expanded already, from a cheaper entry
             }
             let g = visit::g(v);
-            self.visits[i] = visit::new(gen, g, true);
+            visits[i] = visit::new(gen, g, true);
             let (x, y) = ((i % side) as i64, (i / side) as i64);
             if goal_inside.is_some() && (x - gx).abs() <= tolerance && (y - gy).abs() <= tolerance {
                 found = Some((i, g));
@@ -381,37 +386,39 @@ impl Planner {
             }
             self.closed.push(node);
             self.expansions += 1;
-            if goal_inside.is_none() && (x == 1 || y == 1 || x == last || y == last) {
+            // Only a cell next to the frame has neighbours in it.
+            let by_frame = x == 1 || y == 1 || x == last || y == last;
+            if goal_inside.is_none() && by_frame {
                 let through = g.saturating_add(octile(x - gx, y - gy));
                 if exit_from.is_none_or(|(_, best)| through < best) {
                     exit_from = Some((node, through));
                     self.open.push(through, EXIT);
                 }
             }
-            let here = grid.clearance_mm(i);
+            let here = 255 - nearness[i];
             // Out of a blocked cell the robot may move into others.
-            let avoid_blocked = query.avoid_blocked && grid.flags[i] & BLOCKED == 0;
+            let avoid_blocked = query.avoid_blocked && flags[i] & BLOCKED == 0;
             for (d, &(dx, dy)) in STEPS.iter().enumerate() {
                 let (nx, ny) = (x + dx, y + dy);
-                if nx < 1 || ny < 1 || nx > last || ny > last {
+                if by_frame && (nx < 1 || ny < 1 || nx > last || ny > last) {
                     continue;
                 }
                 let j = (i as isize + offsets[d]) as usize;
-                if avoid_blocked && grid.flags[j] & BLOCKED != 0 {
+                if avoid_blocked && flags[j] & BLOCKED != 0 {
                     continue;
                 }
-                let there = grid.clearance_mm(j);
+                let there = 255 - nearness[j]; // its clearance (mm)
                 let diagonal = (d >= 4) as usize;
                 let step = match costs.steps[there as usize] {
                     Some(c) => c[diagonal],
                     None if there >= here => costs.escape[diagonal],
                     None => continue,
-                } + ((costs.echo[diagonal] * grid.echo[j] as u32) >> 8);
+                } + ((costs.echo[diagonal] * echo[j] as u32) >> 8);
                 let ng = g.saturating_add(step).min(MAX_G);
-                let v = self.visits[j];
+                let v = visits[j];
                 if visit::stamp(v) != gen || ng < visit::g(v) {
-                    self.visits[j] = visit::new(gen, ng, false);
-                    self.parent[j] = d as u8;
+                    visits[j] = visit::new(gen, ng, false);
+                    parent[j] = d as u8;
                     let h = octile(nx - gx, ny - gy)
                         .saturating_sub(slack)
                         .max(grid.learned[j]);
