@@ -324,44 +324,18 @@ impl Mapper {
     /// Lowers the clearance of every cell whose centre lies within `r` of
     /// obstacle point `p`; returns whether any fell.
     fn spread(&self, grid: &mut Grid, p: [f64; 2], r: f64) -> bool {
-        let h = grid.cell_m;
         let mut lowered = false;
-        let k = (r / h).ceil() as i64 + 1;
-        let c = grid.cell_of(p);
-        let s = grid.side as i64;
-        // Window-local bounds of the square around `p`, inside the frame.
-        let lx = (
-            (c[0] - k - grid.origin[0]).max(1),
-            (c[0] + k - grid.origin[0]).min(s - 2),
-        );
-        let ly = (
-            (c[1] - k - grid.origin[1]).max(1),
-            (c[1] + k - grid.origin[1]).min(s - 2),
-        );
-        let r2 = r * r;
-        for y in ly.0..=ly.1 {
-            let dy = (grid.origin[1] + y) as f64 * h + 0.5 * h - p[1];
-            let dy2 = dy * dy;
-            if dy2 >= r2 {
-                continue;
-            }
-            let row = (y * s) as usize;
-            for x in lx.0..=lx.1 {
-                let dx = (grid.origin[0] + x) as f64 * h + 0.5 * h - p[0];
-                let d2 = dx * dx + dy2;
-                if d2 < r2 {
-                    // Rounded down: a point is never believed farther than it is.
-                    let d_mm = (d2.sqrt() * 1000.0) as u8;
-                    lowered |= grid.bring_near(row + x as usize, d_mm);
-                }
-            }
-        }
+        for_cells_within(grid, p, r, |grid, i, d2| {
+            // Rounded down: a point is never believed farther than it is.
+            let d_mm = (d2.sqrt() * 1000.0) as u8;
+            lowered |= grid.bring_near(i, d_mm);
+        });
         lowered
     }
 }
 
 /// Calls `f(grid, index, squared distance)` for every interior cell
-/// whose centre lies within `r` of `p`.
+/// whose centre lies within `r` of `p` (inside the frame, in row order).
 fn for_cells_within(
     grid: &mut Grid,
     p: [f64; 2],
@@ -383,11 +357,16 @@ fn for_cells_within(
     let r2 = r * r;
     for y in ly.0..=ly.1 {
         let dy = (grid.origin[1] + y) as f64 * h + 0.5 * h - p[1];
+        let dy2 = dy * dy;
+        if dy2 >= r2 {
+            continue; // no cell of this row is near enough
+        }
+        let row = y * s;
         for x in lx.0..=lx.1 {
             let dx = (grid.origin[0] + x) as f64 * h + 0.5 * h - p[0];
-            let d2 = dx * dx + dy * dy;
+            let d2 = dx * dx + dy2;
             if d2 < r2 {
-                f(grid, (y * s + x) as usize, d2);
+                f(grid, (row + x) as usize, d2);
             }
         }
     }
