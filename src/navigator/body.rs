@@ -9,7 +9,20 @@
 //! map gives a lower bound of its distance to the nearest mapped point:
 //! each cell's clearance is the distance from its centre to the nearest
 //! point, so `clearance(c) - |q - centre(c)|` bounds it from below for
-//! every cell `c`; the best of the four cells around `q` is used. The
+//! every cell `c`: no mapped point lies inside the disc of radius
+//! `clearance(c)` round `centre(c)`. Of the four cells whose centres
+//! surround `q`, the best disc and each other that holds `q` give the
+//! distance from `q` to what lies outside both, a bound as good as the
+//! best disc's or better. (The best disc alone bounded a point sliding
+//! along a wall beside it well only near a cell centre: between two the
+//! bound fell by most of a cell's half diagonal and rose again, more
+//! than the check lets it fall, and a robot was held in a pocket a few
+//! centimetres long: Khepera III random maps 25, 852. Bounds from more
+//! cells, the 3 × 3 or 4 × 4 round `q`, came nearer the points still,
+//! but then the body touched surfaces lying nearer than the points on
+//! them, a corner between two mapped points or a wall a noisy beam read
+//! a little long: Khepera IV random map 684, and with realistic noise
+//! Khepera III maps 57 and 265.) The
 //! bound may be up to half a cell diagonal low (9 mm for 2.5 cm cells),
 //! about what a surface between two mapped points a cell apart can lie
 //! nearer than the points themselves, so it stands for the distance to
@@ -51,6 +64,47 @@ const SPACING_M: f64 = 0.005;
 /// How much, in cells, the bound of a point already nearer than the stop
 /// distance may fall over the horizon.
 const JITTER_CELLS: f64 = 0.25;
+
+/// The distance from `q`, inside disc `(a, ra)`, to the nearest point
+/// outside both discs `(a, ra)` and `(b, rb)`: on the union's boundary,
+/// the nearest point of a circle to `q` if the other disc does not hold
+/// it, else where the circles cross.
+fn union_depth(q: Vector2<f64>, a: Vector2<f64>, ra: f64, b: Vector2<f64>, rb: f64) -> f64 {
+    let radial = |c: Vector2<f64>, r: f64| {
+        let d = q - c;
+        let n = d.norm();
+        if n > 1e-12 {
+            c + d * (r / n)
+        } else {
+            c + Vector2::new(r, 0.0)
+        }
+    };
+    let mut least = f64::INFINITY;
+    let pa = radial(a, ra);
+    if (pa - b).norm() >= rb {
+        least = least.min((pa - q).norm());
+    }
+    let pb = radial(b, rb);
+    if (pb - a).norm() >= ra {
+        least = least.min((pb - q).norm());
+    }
+    let ab = b - a;
+    let d = ab.norm();
+    if d > 1e-12 && d < ra + rb && d > (ra - rb).abs() {
+        let u = ab / d;
+        let x = (d * d + ra * ra - rb * rb) / (2.0 * d);
+        let y = (ra * ra - x * x).max(0.0).sqrt();
+        let across = Vector2::new(-u.y, u.x);
+        for s in [-1.0, 1.0] {
+            least = least.min((a + u * x + across * (s * y) - q).norm());
+        }
+    }
+    if least.is_finite() {
+        least
+    } else {
+        ra - (q - a).norm()
+    }
+}
 
 /// The body's outline and the check's settings.
 #[derive(Debug, Clone)]
@@ -105,7 +159,12 @@ impl BodyCheck {
     pub fn bound(grid: &Grid, q: Vector2<f64>) -> f64 {
         let h = grid.cell_m;
         let (i0, j0) = (floor_i64(q.x / h - 0.5), floor_i64(q.y / h - 0.5));
-        let mut best = f64::NEG_INFINITY;
+        // Each of the four cells' disc (centre, clearance) holds no
+        // mapped point inside it; the distance from `q` to what lies
+        // outside the union of the best disc and each other one that
+        // holds `q` bounds the distance to the points too.
+        let mut discs = [(Vector2::zeros(), 0.0); 4];
+        let (mut n, mut best, mut best_k) = (0, f64::NEG_INFINITY, 0);
         for j in j0..=j0 + 1 {
             for i in i0..=i0 + 1 {
                 let clear = grid
@@ -113,10 +172,26 @@ impl BodyCheck {
                     .map_or(MAX_REACH_M, |c| grid.clearance_mm(c) as f64 / 1000.0)
                     .min(MAX_REACH_M);
                 let centre = Vector2::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h);
-                best = best.max(clear - (q - centre).norm());
+                let b = clear - (q - centre).norm();
+                if b > best {
+                    best = b;
+                    best_k = n;
+                }
+                discs[n] = (centre, clear);
+                n += 1;
             }
         }
-        best
+        if best <= 0.0 {
+            return best;
+        }
+        let (a, ra) = discs[best_k];
+        let mut out = best;
+        for (k, &(b, rb)) in discs.iter().enumerate() {
+            if k != best_k && (q - b).norm() < rb {
+                out = out.max(union_depth(q, a, ra, b, rb));
+            }
+        }
+        out
     }
 
     /// Takes the robot's pose for this step: each outline point's bound
@@ -339,6 +414,46 @@ mod tests {
         // Far from anything, nothing is checked.
         c.prepare(&grid, &Pose::new(0.0, 1.0, 0.0));
         assert_eq!(c.margin(&grid, along), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_union_depth_is_the_distance_to_what_lies_outside_both_discs() {
+        let cases = [
+            // Overlapping, as a wall's neighbouring cells' discs are.
+            ((0.0, 0.0, 0.03), (0.025, 0.0, 0.031), (0.012, -0.004)),
+            ((0.0, 0.0, 0.03), (0.025, 0.0, 0.031), (0.004, 0.01)),
+            // One holds the other.
+            ((0.0, 0.0, 0.05), (0.01, 0.0, 0.02), (0.011, 0.002)),
+            ((0.0, 0.0, 0.02), (0.005, 0.0, 0.05), (0.001, 0.001)),
+            // Barely overlapping.
+            ((0.0, 0.0, 0.013), (0.025, 0.0, 0.013), (0.011, 0.0)),
+        ];
+        for ((ax, ay, ra), (bx, by, rb), (qx, qy)) in cases {
+            let (a, b, q) = (
+                Vector2::new(ax, ay),
+                Vector2::new(bx, by),
+                Vector2::new(qx, qy),
+            );
+            let depth = union_depth(q, a, ra, b, rb);
+            assert!(depth >= ra - (q - a).norm() - 1e-12);
+            // The nearest point outside both discs, found by search.
+            let mut nearest = f64::INFINITY;
+            for k in 0..400 {
+                let dir = (k as f64 / 400.0) * std::f64::consts::TAU;
+                let u = Vector2::new(dir.cos(), dir.sin());
+                let mut t = 0.0;
+                while t < 0.2 {
+                    let p = q + u * t;
+                    if (p - a).norm() >= ra && (p - b).norm() >= rb {
+                        nearest = nearest.min(t);
+                        break;
+                    }
+                    t += 1e-5;
+                }
+            }
+            assert!(depth <= nearest + 1e-9, "{depth} > {nearest}");
+            assert!(depth >= nearest - 2e-4, "{depth} < {nearest}");
+        }
     }
 
     #[test]
