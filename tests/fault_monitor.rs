@@ -70,3 +70,42 @@ fn a_sensor_that_drops_out_under_noise_stops_the_run_with_a_fault() {
     let summary = run_maze(&["--noise", "realistic"]);
     assert!(summary.starts_with("maze: goal after"), "{summary}");
 }
+
+/// `sobot run --brain navigator` on random map `seed` with the fault file
+/// `fault` (in maps/noise): the summary line.
+fn run_random(seed: u32, fault: &str) -> String {
+    let out = tempfile::tempdir().unwrap();
+    let map = out.path().join("map.toml");
+    Command::cargo_bin("sobot")
+        .unwrap()
+        .args(["random", "--seed", &seed.to_string(), "--out"])
+        .arg(&map)
+        .assert()
+        .success();
+    let assert = Command::cargo_bin("sobot")
+        .unwrap()
+        .args(["run", "--brain", "navigator", "--map"])
+        .arg(&map)
+        .args([
+            "--noise",
+            &format!("{ROOT}/maps/noise/{fault}.toml"),
+            "--out",
+        ])
+        .arg(out.path())
+        .assert()
+        .success();
+    String::from_utf8(assert.get_output().stdout.clone()).unwrap()
+}
+
+#[test]
+fn a_surface_crossing_a_dead_sensors_beam_is_not_driven_into() {
+    // Sensor 1 traces a box's face closing in while a dead sensor 2 reads
+    // nothing (map 323), and sensor 2 glimpses the edge of a box straight
+    // ahead, where a dead sensor 3 looks (map 908): both collided at full
+    // speed before the navigator carried the traced surface on into the
+    // silent beam (`src/navigator/gaps.rs`).
+    for (seed, fault) in [(323, "dropout_sensor2"), (908, "dropout_sensor3")] {
+        let summary = run_random(seed, fault);
+        assert!(!summary.contains("collision"), "{fault}: {summary}");
+    }
+}

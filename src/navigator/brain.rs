@@ -604,6 +604,10 @@ const START_NEAR_M: f64 = 0.05;
 /// hidden beside it is behind it before it swings its body round.
 const START_SLIDE_M: f64 = 0.12;
 
+/// Readings whose noise is estimated below this (counts) are exact
+/// enough to trace surfaces through (see `super::gaps`).
+const EXACT_NOISE_COUNTS: f64 = 1.0;
+
 /// Where to centre the map window: between the robot and the goal, but
 /// no more than a quarter of the window from the robot.
 fn window_centre(robot: Vector2<f64>, goal: Vector2<f64>, window_m: f64) -> [f64; 2] {
@@ -728,8 +732,12 @@ impl Brain for NavigatorBrain {
         // where that holds most of the command back, a manoeuvre; with none
         // that makes progress for a while, the way ahead is blocked.
         if self.settings.fault_monitor >= 0.5 {
-            self.guard
-                .observe(self.gaps.readings(&self.readings, &self.perception));
+            self.guard.observe(self.gaps.readings(
+                &self.readings,
+                &self.perception,
+                &pose,
+                self.sensing.noise_sd() < EXACT_NOISE_COUNTS,
+            ));
         } else {
             self.guard.observe(&self.readings);
         }
@@ -871,6 +879,11 @@ impl Brain for NavigatorBrain {
             self.stuck_steps = 0;
             self.block_towards(here, target);
             self.plan.clear();
+        }
+        if self.settings.fault_monitor >= 0.5 && self.gaps.guessed() {
+            // What a silent sensor is taken to read holds the command back
+            // here, before the outer guard, which sees the readings as they are.
+            command = self.guard.limit(command).0;
         }
         let rates = self.follower.wheel_rates(command);
         if !(rates[0].is_finite() && rates[1].is_finite()) {

@@ -13,9 +13,27 @@
 //! neighbour read that surface too, at the same distance: driving on
 //! into it is held back, turning away is not. The outer guard still
 //! sees the readings as they are. Measured in `docs/noise.md`.
+//!
+//! That waits for the surface to come within [`NEAR_M`]: too late at full
+//! speed for a surface *crossing* the robot's way. Sensor 1 reads a box's
+//! face closing in by a centimetre a step while a dead sensor 2 reads
+//! nothing (maps 51, 323, 611 with `dropout_sensor2.toml`), or sensor 2
+//! glimpses the edge of something straight ahead, where a dead sensor 3
+//! looks (maps 259, 611, 908 with `dropout_sensor3.toml`), and two steps
+//! later the body touches it. So a surface one sensor traces (its hits on
+//! two steps running, a few millimetres to [`SURFACE_GAP_M`] apart, joined
+//! by a straight line) is also carried on into the beam of a neighbour
+//! that has read nothing for [`TRACE_SILENT_STEPS`]: where the line
+//! crosses that beam within [`TRACE_REACH_M`], the neighbour is taken to
+//! read it there, which is what it would read if it worked and the
+//! surface went on straight. A live neighbour reads such a surface
+//! itself; a surface that ends before the beam only slows the robot for
+//! the steps its edge is traced.
 
 use crate::controllers::Perception;
+use crate::geometry::Pose;
 use crate::hal::{RobotDescription, SensorResponse};
+use nalgebra::Vector2;
 
 /// A reading at most this far (m) is taken to reach into the gaps beside it.
 pub(crate) const NEAR_M: f64 = 0.03;
@@ -25,14 +43,56 @@ pub(crate) const NEAR_M: f64 = 0.03;
 /// mostly read something in that time).
 pub(crate) const SILENT_STEPS: u32 = 60;
 
+/// A traced surface is carried into the beam of a neighbour that has read
+/// nothing for this many steps (1 s at 20 Hz: a dead sensor 2 had read
+/// nothing for 1.5 s when the box on map 323 came into sensor 1's beam).
+pub(crate) const TRACE_SILENT_STEPS: u32 = 20;
+
+/// Two hits of one sensor on successive steps lie on one surface when
+/// they are at least this far apart (m; nearer, the line through them
+/// points nowhere in particular)...
+pub(crate) const SURFACE_MIN_M: f64 = 0.003;
+/// ...and at most this far apart (m; as the fault monitor's surfaces).
+pub(crate) const SURFACE_GAP_M: f64 = 0.04;
+
+/// A traced surface is carried on only while it comes nearer its sensor,
+/// from one hit to the next, by at least this share of the way the hit
+/// moved along it: a surface closing in on the robot, not a wall it
+/// drives or turns beside (at any speed, so that slowing down for the
+/// surface does not make it vanish).
+pub(crate) const CLOSING_SHARE: f64 = 0.5;
+
+/// Only the beams looking this near straight ahead (the cosine of their
+/// heading at least this) are given a traced surface: those the robot
+/// drives into.
+pub(crate) const AHEAD_COS: f64 = 0.5;
+
+/// ...and only from a sensor looking ahead of abeam (the cosine of its
+/// heading above this): one looking abeam sees the walls the robot drives
+/// beside, and carried on ahead, a wall seen a few millimetres askew
+/// crosses the beams ahead where nothing is (Khepera IV, whose sensors
+/// 1 and 5 look abeam: 63 fewer goals of 900 without this).
+pub(crate) const TRACER_COS: f64 = 0.1;
+
+/// A traced surface counts where it crosses a silent beam this near the
+/// sensor (m): far enough ahead to slow down from full speed.
+pub(crate) const TRACE_REACH_M: f64 = 0.06;
+
 /// The sensors' neighbours and responses.
 #[derive(Debug, Clone)]
 pub(crate) struct GapGuard {
     pairs: Vec<(usize, usize)>,
     responses: Vec<SensorResponse>,
+    /// Each sensor's position and the unit vector it looks along (robot frame).
+    mounts: Vec<(Vector2<f64>, Vector2<f64>)>,
     out: Vec<u32>,
     /// Steps since each sensor last read anything.
     silent: Vec<u32>,
+    /// Each sensor's last two hits at least [`SURFACE_MIN_M`] apart, the
+    /// latest second, while it reads something (odometry frame).
+    hits: Vec<[Option<Vector2<f64>>; 2]>,
+    /// Whether this step's readings gave a silent sensor a reading.
+    guessed: bool,
 }
 
 impl GapGuard {
@@ -52,17 +112,62 @@ impl GapGuard {
                 })
                 .collect(),
             responses: robot.sensors.iter().map(|s| s.response.clone()).collect(),
+            mounts: robot
+                .sensors
+                .iter()
+                .map(|s| {
+                    let (sin, cos) = s.heading_rad.sin_cos();
+                    (Vector2::new(s.x_m, s.y_m), Vector2::new(cos, sin))
+                })
+                .collect(),
             out: Vec::new(),
             silent: vec![0; robot.sensors.len()],
+            hits: vec![[None, None]; robot.sensors.len()],
+            guessed: false,
         }
     }
 
-    /// This step's `readings` (as `perception` decoded them), with each
-    /// sensor that reads nothing beside one that reads a surface within
-    /// [`NEAR_M`] given that surface's distance.
-    pub fn readings(&mut self, readings: &[u32], perception: &Perception) -> &[u32] {
+    /// How far along sensor `j`'s beam the surface through sensor `i`'s
+    /// hit before and this one (`hit`, robot frame; `pose` the robot's
+    /// odometry pose) crosses it, if it does within [`TRACE_REACH_M`].
+    fn traced_into(&self, i: usize, hit: Vector2<f64>, pose: &Pose, j: usize) -> Option<f64> {
+        let before = pose.inverse().transform_point(self.hits[i][0]?);
+        let along = hit - before;
+        let mount_i = self.mounts[i].0;
+        let closing = (before - mount_i).norm() - (hit - mount_i).norm();
+        if along.norm() > SURFACE_GAP_M || closing < CLOSING_SHARE * along.norm() {
+            return None;
+        }
+        let (mount, look) = self.mounts[j];
+        let across = look.perp(&along);
+        if across.abs() < 1e-9 {
+            return None;
+        }
+        // mount + t·look = hit + s·along, solved for t.
+        let t = (hit - mount).perp(&along) / across;
+        (0.0..=TRACE_REACH_M).contains(&t).then_some(t)
+    }
+
+    /// This step's `readings` (as `perception` decoded them, the robot at
+    /// `pose` by its odometry), with each sensor that reads nothing beside
+    /// one that reads a surface within [`NEAR_M`] given that surface's
+    /// distance, and beside one that traces a surface into its beam, the
+    /// distance it crosses there.
+    /// Surfaces are traced only from `exact` readings (noise estimated at
+    /// nothing): under noise a hit errs by a centimetre, and the line
+    /// through two hits points anywhere (under `realistic` noise at twice
+    /// its scale, tracing them cost the Khepera III 11 goals of 894 and a
+    /// collision, and the Khepera IV under `realistic` 18 goals of 900).
+    pub fn readings(
+        &mut self,
+        readings: &[u32],
+        perception: &Perception,
+        pose: &Pose,
+        exact: bool,
+    ) -> &[u32] {
         self.out.clear();
         self.out.extend_from_slice(readings);
+        self.guessed = false;
         for (k, silent) in self.silent.iter_mut().enumerate() {
             *silent = if perception.detections.get(k) == Some(&true) {
                 0
@@ -81,7 +186,49 @@ impl GapGuard {
                 }
             }
         }
+        for (k, hits) in self.hits.iter_mut().enumerate() {
+            if perception.detections.get(k) != Some(&true) {
+                *hits = [None, None];
+                continue;
+            }
+            // A hit that has not moved (the robot stopped) keeps the one
+            // before, so that the surface stays traced while it stands.
+            let hit = pose.transform_point(perception.obstacle_points[k]);
+            match hits[1] {
+                Some(last) if (hit - last).norm() < SURFACE_MIN_M => {}
+                last => *hits = [last, Some(hit)],
+            }
+        }
+        // Either way round: a surface may cross the way ahead from either side.
+        for &(a, b) in self.pairs.iter().filter(|_| exact) {
+            for (i, j) in [(a, b), (b, a)] {
+                if self.mounts[j].1.x < AHEAD_COS || self.mounts[i].1.x < TRACER_COS {
+                    continue;
+                }
+                let hit = perception.obstacle_points[i];
+                let silent_j = perception.detections.get(j) == Some(&false)
+                    && self.silent[j] >= TRACE_SILENT_STEPS;
+                if !(silent_j && perception.detections.get(i) == Some(&true)) {
+                    continue;
+                }
+                if let Some(t) = self.traced_into(i, hit, pose, j) {
+                    let reading = self.responses[j].reading(Some(t));
+                    if self.responses[j].distance(reading) < self.responses[j].distance(self.out[j])
+                    {
+                        self.out[j] = reading;
+                        self.guessed = true;
+                    }
+                }
+            }
+        }
         &self.out
+    }
+
+    /// Whether the last [`readings`](Self::readings) gave a silent sensor
+    /// a reading: the commands must then keep clear of it themselves, as
+    /// the outer guard does not see it.
+    pub fn guessed(&self) -> bool {
+        self.guessed
     }
 }
 
@@ -114,11 +261,17 @@ mod tests {
         view[1] = Some(0.1);
         let (far, far_seen) = seeing(&view);
         for _ in 0..SILENT_STEPS {
-            assert_eq!(gaps.readings(&far, &far_seen), &far[..], "nothing near");
+            assert_eq!(
+                gaps.readings(&far, &far_seen, &Pose::default(), true),
+                &far[..],
+                "nothing near"
+            );
         }
         view[1] = Some(0.02);
         let (near, near_seen) = seeing(&view);
-        let guarded = gaps.readings(&near, &near_seen).to_vec();
+        let guarded = gaps
+            .readings(&near, &near_seen, &Pose::default(), true)
+            .to_vec();
         let at_two_cm = robot.sensors[2].response.reading(Some(0.02));
         assert_eq!(guarded[2], at_two_cm, "sensor 2, ahead of sensor 1");
         assert_eq!(
@@ -135,12 +288,70 @@ mod tests {
         let mut view = [None; 9];
         view[2] = Some(0.15);
         let (seen, seen_p) = seeing(&view);
-        gaps.readings(&seen, &seen_p);
+        gaps.readings(&seen, &seen_p, &Pose::default(), true);
         let mut view = [None; 9];
         view[1] = Some(0.02);
         let (near, near_seen) = seeing(&view);
         for _ in 0..SILENT_STEPS - 1 {
-            assert_eq!(gaps.readings(&near, &near_seen), &near[..]);
+            assert_eq!(
+                gaps.readings(&near, &near_seen, &Pose::default(), true),
+                &near[..]
+            );
         }
+    }
+
+    /// Khepera III readings with `distances_m`, their points where the
+    /// sensors put them.
+    fn seen_at(distances_m: &[Option<f64>]) -> (Vec<u32>, Perception) {
+        let robot = RobotDescription::khepera_iii();
+        let (readings, mut perception) = seeing(distances_m);
+        for (k, s) in robot.sensors.iter().enumerate() {
+            let d = perception.distances_m[k];
+            perception.obstacle_points[k] = Vector2::new(
+                s.x_m + d * s.heading_rad.cos(),
+                s.y_m + d * s.heading_rad.sin(),
+            );
+        }
+        (readings, perception)
+    }
+
+    #[test]
+    fn a_surface_closing_in_beside_a_silent_sensor_is_carried_into_its_beam() {
+        let robot = RobotDescription::khepera_iii();
+        let mut gaps = GapGuard::new(&robot);
+        let quiet = seen_at(&[None; 9]);
+        for _ in 0..TRACE_SILENT_STEPS {
+            gaps.readings(&quiet.0, &quiet.1, &Pose::default(), true);
+        }
+        // Sensor 2 (42°) reads a surface 0.17 m away, then, 16 mm on,
+        // 0.14 m away: a face crossing the way ahead, closing in fast.
+        let mut view = [None; 9];
+        view[2] = Some(0.17);
+        let (first, first_seen) = seen_at(&view);
+        assert_eq!(
+            gaps.readings(&first, &first_seen, &Pose::default(), true),
+            &first[..],
+            "one hit traces nothing"
+        );
+        view[2] = Some(0.14);
+        let (second, second_seen) = seen_at(&view);
+        let on = Pose::new(0.016, 0.0, 0.0);
+        let guarded = gaps.readings(&second, &second_seen, &on, true).to_vec();
+        assert!(gaps.guessed());
+        let traced = robot.sensors[3].response.distance(guarded[3]);
+        assert!(
+            traced < 0.1,
+            "sensor 3 (13°) is taken to read the surface {traced} m on"
+        );
+        assert_eq!(guarded[2], second[2]);
+        // Sensor 2 reading 0.14 m on both steps as the robot drives 16 mm
+        // on: a wall beside the way, not closing in; nothing is carried on.
+        let mut gaps = GapGuard::new(&robot);
+        for _ in 0..TRACE_SILENT_STEPS {
+            gaps.readings(&quiet.0, &quiet.1, &Pose::default(), true);
+        }
+        gaps.readings(&second, &second_seen, &Pose::default(), true);
+        let wide = gaps.readings(&second, &second_seen, &on, true).to_vec();
+        assert!(!gaps.guessed(), "{wide:?}");
     }
 }

@@ -55,7 +55,9 @@
 //! two rules of its own: a near reading that vanishes while the robot
 //! stands still is a failed sensor (`vanished.rs`), and beside a sensor
 //! long silent a very near reading is taken to reach into its beam when
-//! commands are chosen (`gaps.rs`). Under noise, `sensing.rs` tells
+//! commands are chosen, and without noise a surface a neighbour traces
+//! closing in is carried on straight into a silent beam ahead, which
+//! then holds the command back (`gaps.rs`). Under noise, `sensing.rs` tells
 //! obstacles from noise at the floor of the IR sensors' range.
 //!
 //! ```

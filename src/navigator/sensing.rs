@@ -95,7 +95,6 @@ impl IrInterpretation {
     }
 
     /// The estimated noise on a reading (counts).
-    #[cfg(test)]
     pub fn noise_sd(&self) -> f64 {
         self.floor.noise_sd()
     }
