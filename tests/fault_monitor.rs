@@ -70,3 +70,45 @@ fn a_sensor_that_drops_out_under_noise_stops_the_run_with_a_fault() {
     let summary = run_maze(&["--noise", "realistic"]);
     assert!(summary.starts_with("maze: goal after"), "{summary}");
 }
+
+/// `sobot run --brain navigator` on the random map of `seed` for the
+/// Khepera IV, with extra arguments: the summary line.
+fn run_khepera_iv_random(seed: u32, extra: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("map.toml");
+    Command::cargo_bin("sobot")
+        .unwrap()
+        .args([
+            "random",
+            "--seed",
+            &seed.to_string(),
+            "--robot",
+            "khepera-iv",
+            "--out",
+        ])
+        .arg(&map)
+        .assert()
+        .success();
+    let assert = Command::cargo_bin("sobot")
+        .unwrap()
+        .args(["run", "--brain", "navigator", "--map"])
+        .arg(&map)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .args(extra)
+        .assert()
+        .success();
+    String::from_utf8(assert.get_output().stdout.clone()).unwrap()
+}
+
+#[test]
+fn healthy_khepera_ivs_under_noise_are_not_stopped_by_the_blind_sensor_rule() {
+    // Two noisy hits of a sensor reading 1 to 3 cm, where the Khepera IV's
+    // response is flat (990 to 1023), lie up to 2 cm apart along its beam;
+    // joined, they made a "surface" that a neighbour's beam crossed while
+    // reading nothing (maps 22, 54 and 145 stopped with `fault`).
+    for seed in [22, 54, 145] {
+        let summary = run_khepera_iv_random(seed, &["--noise", "realistic"]);
+        assert!(!summary.contains("fault"), "{seed}: {summary}");
+    }
+}

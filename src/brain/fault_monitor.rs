@@ -22,7 +22,9 @@
 //!   [`SLACK_M`] beyond it, the reading would be [`EXPECT_WIDTHS`] noise
 //!   widths above the floor, and the sensor reads [`MISS_WIDTHS`] widths
 //!   or less above it. (The surface must cross the beam at more than
-//!   [`GRAZING_RAD`], so a beam running along a wall does not count.)
+//!   [`GRAZING_RAD`], so a beam running along a wall does not count. A
+//!   hit whose range one noise width moves by more than
+//!   [`HIT_RANGE_SPREAD_M`], where a response is flat, ends no surface.)
 //! - **A sensor is stuck**: under measurable noise (the readings' noise,
 //!   learned as by the navigator, at least [`NOISY_COUNTS`], and readings
 //!   that *flicker*: of the times a sensor read its floor two steps
@@ -96,6 +98,9 @@ pub const EXPECT_WIDTHS: f64 = 6.0;
 const CROSSINGS: usize = 40;
 /// A reading this many noise widths above its floor is a hit that maps a surface.
 pub const HIT_WIDTHS: f64 = 5.0;
+/// A hit whose range one noise width moves by more than this (m) is no
+/// end of a surface.
+pub const HIT_RANGE_SPREAD_M: f64 = 0.004;
 /// A reading at most this many noise widths above its floor reads nothing.
 pub const MISS_WIDTHS: f64 = 2.0;
 /// A surface meets a beam at more than this angle for a miss to count (rad).
@@ -302,8 +307,9 @@ impl FaultMonitor {
         for (i, (&r, beam)) in readings.iter().zip(&self.beams).enumerate() {
             let d = beam.response.distance(r);
             let hit = (self.floor.widths_above_floor(i, r) >= HIT_WIDTHS
-                && beam.response.detects(d))
-            .then(|| beam.at + beam.dir * d);
+                && beam.response.detects(d)
+                && range_spread_m(&beam.response, r, sd) <= HIT_RANGE_SPREAD_M)
+                .then(|| beam.at + beam.dir * d);
             hits.push(hit);
         }
         // Misses against what was seen before this step.
@@ -424,6 +430,16 @@ impl FaultMonitor {
     pub fn observe_command(&mut self, left: f64, right: f64) {
         self.command = [left, right];
     }
+}
+
+/// How far a reading's noise moves the range it gives (m): half the span
+/// of the ranges read one noise width `sd` (counts) either side of it.
+/// Where a response is flat (the Khepera IV's IR reads 990 to 1023 over
+/// its first 3 cm) a few counts of noise move a hit by centimetres, mostly
+/// along the beam, and two such hits make a "surface" across it.
+fn range_spread_m(response: &SensorResponse, reading: u32, sd: f64) -> f64 {
+    let shifted = |by: f64| response.distance((reading as f64 + by).max(0.0).round() as u32);
+    (shifted(sd) - shifted(-sd)).abs() / 2.0
 }
 
 /// Whether a remembered surface crosses `beam` (robot at `pose`) so near
@@ -785,5 +801,20 @@ mod tests {
         assert_eq!(floor_run_needed(0.5), STUCK_AT_FLOOR_STEPS);
         assert!(floor_run_needed(0.1) > 200);
         assert_eq!(floor_run_needed(0.01), u32::MAX);
+    }
+
+    #[test]
+    fn a_noisy_reading_where_the_response_is_flat_gives_a_spread_range() {
+        let k4 = RobotDescription::khepera_iv();
+        let ir = &k4.sensors[0].response;
+        let at = |d: f64| ir.reading(Some(d));
+        // Without noise a reading gives one range.
+        assert_eq!(range_spread_m(ir, at(0.013), 0.0), 0.0);
+        // 10 counts of noise: 1 cm either way in the first 3 cm (990 to
+        // 1023), under a millimetre where the response falls steeply.
+        assert!(range_spread_m(ir, at(0.013), 10.0) > 0.008);
+        assert!(range_spread_m(ir, at(0.035), 10.0) < 0.001);
+        assert!(range_spread_m(ir, at(0.035), 10.0) <= HIT_RANGE_SPREAD_M);
+        assert!(range_spread_m(ir, at(0.013), 10.0) > HIT_RANGE_SPREAD_M);
     }
 }
