@@ -384,3 +384,23 @@ fn tight_starts_are_driven_out_of_without_a_collision() {
         assert_eq!(end, End::Goal, "seed {seed} at {t} s");
     }
 }
+
+#[test]
+fn boxed_in_starts_under_realistic_noise_end_without_a_collision() {
+    // Random maps whose start has walls touching the body ahead and
+    // behind. Under the `realistic` noise the rear sensors touching a wall
+    // read a little below their top reading (their gain short of 1), and,
+    // taken as a wall 2 mm out, let the robot back (228, 927) or turn (57)
+    // into it; read as touching, the guard keeps the body off.
+    let robot = RobotDescription::khepera_iii();
+    let config = BrainConfig::new(builtin_kind("navigator").unwrap());
+    for seed in [57, 228, 927] {
+        let map = random_map(seed, &RandomMapSpec::default(), &robot);
+        let run = Simulation::with_brain(&map, &robot, &config, RunOptions::default())
+            .unwrap()
+            .with_noise(&sobot::noise::NoiseConfig::realistic())
+            .unwrap()
+            .run(false);
+        assert_eq!(run.outcome, Outcome::Unreachable, "seed {seed}");
+    }
+}

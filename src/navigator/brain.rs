@@ -135,6 +135,9 @@ pub struct NavigatorBrain {
     vanish: VanishWatch,
     /// The readings the guard chooses commands by: gaps beside near readings guarded.
     gaps: GapGuard,
+    /// This step's readings as the guard takes them (gaps guarded, readings
+    /// near touching taken as touching).
+    guard_readings: Vec<u32>,
     /// The last sonar ranges, one per ranger (m).
     ranges_m: Vec<f64>,
     /// Whether `ranges_m` was read this step (the robot has rangers and
@@ -244,6 +247,7 @@ impl NavigatorBrain {
             sensing: IrInterpretation::new(&robot.sensors, s.ir_noise_sd),
             vanish: VanishWatch::new(n),
             gaps: GapGuard::new(robot),
+            guard_readings: Vec::with_capacity(n),
             ranges_m: vec![f64::INFINITY; robot.rangers.len()],
             ranged: false,
             perception: Perception {
@@ -727,12 +731,15 @@ impl Brain for NavigatorBrain {
         // Kept clear of what the sensors read and of what the map holds;
         // where that holds most of the command back, a manoeuvre; with none
         // that makes progress for a while, the way ahead is blocked.
+        self.guard_readings.clear();
         if self.settings.fault_monitor >= 0.5 {
-            self.guard
-                .observe(self.gaps.readings(&self.readings, &self.perception));
+            self.guard_readings
+                .extend_from_slice(self.gaps.readings(&self.readings, &self.perception));
         } else {
-            self.guard.observe(&self.readings);
+            self.guard_readings.extend_from_slice(&self.readings);
         }
+        self.sensing.as_touching(&mut self.guard_readings);
+        self.guard.observe(&self.guard_readings);
         self.body.prepare(&self.grid, &pose);
         let (guard, body, grid) = (&self.guard, &self.body, &self.grid);
         let allow = |c: Command| body.limit(grid, guard.limit(c).0).0;

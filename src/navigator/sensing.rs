@@ -22,14 +22,33 @@
 //! noise widths, 1.5 cm at 0.1 m under the `realistic` profile) closed
 //! passages the robot fits through, and cost 2 % of the solvable maps.
 //!
+//! At the other end of the range, a sensor touching something reads its
+//! top reading only if its gain is at least 1: one whose gain falls
+//! short (5 % under the `realistic` profile, about three noise widths at
+//! the top) reads a little less however near it comes, and decoded as it
+//! is, says the surface lies a couple of millimetres out, where the body
+//! may still approach it and swing its corners beside it (Khepera III
+//! maps 57, 228 and 927 under realistic noise: the robot backed or turned
+//! into a wall its rear sensors were touching). So a reading within
+//! [`TOUCH_WIDTHS`] noise widths of the touching reading is taken as the
+//! touching reading by the navigator's clearance guard, which then treats
+//! it as what it may be, a surface at the minimum range or nearer (the map
+//! keeps the reading as it is). Only where that band is
+//! narrow in distance, [`TOUCH_SPAN_M`] at most beyond the minimum range:
+//! a response flat near its top, such as the Khepera IV's (within 3 % of
+//! its top from 0 to 3 cm), cannot tell touching from a surface
+//! centimetres out, and taking all that as touching would stop the robot
+//! well clear of walls.
+//!
 //! Without noise the estimated noise falls to 0 within a second or so and
 //! every count above the floor is an obstacle, as without this stage. The
 //! brain starts from a declared expected noise (`sense.ir_noise_sd`, as a
 //! fraction of the sensor's reading span), so it is careful from its first
 //! step; it never sees the noise model's drawn values.
 
+use crate::brain::guard::min_range_m;
 use crate::brain::reading_floor::ReadingFloor;
-use crate::hal::SensorPlacement;
+use crate::hal::{SensorPlacement, SensorResponse};
 
 /// A reading this many noise widths above its floor is an obstacle at once.
 pub(crate) const CLEAR_WIDTHS: f64 = 5.0;
@@ -38,6 +57,19 @@ pub(crate) const CLEAR_WIDTHS: f64 = 5.0;
 /// is an obstacle.
 pub(crate) const AGREE_WIDTHS: f64 = 3.0;
 
+/// A reading this many noise widths or fewer short of its sensor's
+/// touching reading is taken as touching: about one standard deviation of
+/// the noise profiles' gain error at the top reading (5 % of the span is
+/// three widths under `realistic`; the profiles scale both together).
+/// Six widths (two of the gain's) caught more touches at noise scale 2
+/// but held the robot back beside walls it was not touching: 8 more
+/// solvable maps lost under `realistic`, 12 at scale 2.
+pub(crate) const TOUCH_WIDTHS: f64 = 3.0;
+
+/// ...where a reading that far short decodes to at most this beyond the
+/// minimum range (m).
+pub(crate) const TOUCH_SPAN_M: f64 = 0.015;
+
 /// The navigator's reading of its IR sensors under noise.
 #[derive(Debug, Clone)]
 pub(crate) struct IrInterpretation {
@@ -45,6 +77,11 @@ pub(crate) struct IrInterpretation {
     /// Each sensor's nominal no-detection reading and its highest reading.
     nothing: Vec<u32>,
     ceiling: Vec<u32>,
+    /// Each sensor's reading with something touching it (at its minimum
+    /// range or nearer).
+    touching: Vec<u32>,
+    /// Each sensor's response and minimum range (m), to decode readings.
+    responses: Vec<(SensorResponse, f64)>,
     /// Whether each sensor's last reading was [`AGREE_WIDTHS`] above its floor.
     was_above: Vec<bool>,
 }
@@ -58,6 +95,14 @@ impl IrInterpretation {
             ceiling: sensors
                 .iter()
                 .map(|s| s.response.reading_range().1)
+                .collect(),
+            touching: sensors
+                .iter()
+                .map(|s| s.response.reading(Some(0.0)))
+                .collect(),
+            responses: sensors
+                .iter()
+                .map(|s| (s.response.clone(), min_range_m(&s.response)))
                 .collect(),
             was_above: vec![false; sensors.len()],
         }
@@ -82,6 +127,49 @@ impl IrInterpretation {
                 *r = self.nothing[i];
             }
         }
+    }
+
+    /// Rewrites interpreted `readings` as the clearance guard takes them:
+    /// one near its sensor's touching reading becomes that (see the
+    /// module's doc). Only the guard's: the map keeps the readings as they
+    /// are, since points moved nearer close passages the robot fits
+    /// through (see above).
+    pub fn as_touching(&self, readings: &mut [u32]) {
+        let sd = self.floor.noise_sd();
+        if sd == 0.0 {
+            return;
+        }
+        for (i, r) in readings.iter_mut().enumerate().take(self.touching.len()) {
+            if self.plausible(i, *r) && self.near_touching(i, *r, sd) {
+                *r = self.touching[i];
+            }
+        }
+    }
+
+    /// Whether sensor `i`'s reading `r` lies within [`TOUCH_WIDTHS`] of
+    /// noise `sd` of its touching reading, where the reading at that
+    /// band's far edge decodes to [`TOUCH_SPAN_M`] or less beyond the
+    /// minimum range.
+    fn near_touching(&self, i: usize, r: u32, sd: f64) -> bool {
+        let band = TOUCH_WIDTHS * sd;
+        let touching = self.touching[i];
+        if touching.abs_diff(r) as f64 > band {
+            return false;
+        }
+        let (lo, hi) = (
+            self.nothing[i].min(self.ceiling[i]),
+            self.ceiling[i].max(self.nothing[i]),
+        );
+        let towards_nothing = if self.nothing[i] < touching {
+            -band
+        } else {
+            band
+        };
+        let edge = (touching as f64 + towards_nothing)
+            .round()
+            .clamp(lo as f64, hi as f64);
+        let (response, min_range) = &self.responses[i];
+        response.distance(edge as u32) - min_range <= TOUCH_SPAN_M
     }
 
     /// Whether `r` lies between sensor `i`'s floor and ceiling (an
@@ -136,6 +224,41 @@ mod tests {
         let mut r = [18, 18, weak, clear, 40, 18, 18, 18, 18];
         s.interpret(&mut r);
         assert!(r[2] >= weak, "the weak reading again is an obstacle");
+    }
+
+    #[test]
+    fn under_noise_a_reading_just_short_of_touching_is_touching_for_the_guard() {
+        let mut s = interpretation(1.0 / 60.0);
+        // 66 counts of noise expected: 3960 less 2 widths is touching, less
+        // 4 widths is not; the map's readings stay as they are.
+        let (near, short) = (3960 - 2 * 66, 3960 - 4 * 66);
+        let mut r = [18, near, short, 3960, 18, 18, 18, 18, 18];
+        s.interpret(&mut r);
+        assert_eq!(r[1], near, "the map keeps the reading");
+        s.as_touching(&mut r);
+        assert_eq!(r[1], 3960, "just short of touching is touching");
+        assert_eq!(r[2], short, "further short is not");
+        assert_eq!(r[3], 3960);
+    }
+
+    #[test]
+    fn without_noise_or_on_a_flat_response_nothing_is_taken_as_touching() {
+        let mut s = interpretation(1.0 / 60.0);
+        for _ in 0..60 {
+            s.interpret(&mut [18; 9]);
+        }
+        let mut r = [18, 3900, 18, 18, 18, 18, 18, 18, 18];
+        s.as_touching(&mut r);
+        assert_eq!(r[1], 3900, "without noise a reading is what it says");
+        // The Khepera IV reads within 3 % of its top from 0 to 3 cm: three
+        // noise widths there span centimetres, not a touch.
+        let k4 = RobotDescription::khepera_iv();
+        let mut s = IrInterpretation::new(&k4.sensors, 1.0 / 60.0);
+        let top = k4.sensors[0].response.reading(Some(0.0));
+        let mut r = vec![top - 20; k4.sensors.len()];
+        s.interpret(&mut r);
+        s.as_touching(&mut r);
+        assert_eq!(r[0], top - 20);
     }
 
     /// A standard normal draw from a small linear congruential generator
