@@ -71,27 +71,25 @@ fn a_sensor_that_drops_out_under_noise_stops_the_run_with_a_fault() {
     assert!(summary.starts_with("maze: goal after"), "{summary}");
 }
 
-/// `sobot run --brain navigator` on random map `seed` with the fault file
-/// `fault` (in maps/noise): the summary line.
-fn run_random(seed: u32, fault: &str) -> String {
-    let out = tempfile::tempdir().unwrap();
-    let map = out.path().join("map.toml");
+/// `sobot run --brain navigator` on the random map of `seed` (drawn with
+/// `random_args`, e.g. `--robot khepera-iv`), with `run_args`: the summary line.
+fn run_random(seed: u32, random_args: &[&str], run_args: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("map.toml");
     Command::cargo_bin("sobot")
         .unwrap()
         .args(["random", "--seed", &seed.to_string(), "--out"])
         .arg(&map)
+        .args(random_args)
         .assert()
         .success();
     let assert = Command::cargo_bin("sobot")
         .unwrap()
         .args(["run", "--brain", "navigator", "--map"])
         .arg(&map)
-        .args([
-            "--noise",
-            &format!("{ROOT}/maps/noise/{fault}.toml"),
-            "--out",
-        ])
-        .arg(out.path())
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .args(run_args)
         .assert()
         .success();
     String::from_utf8(assert.get_output().stdout.clone()).unwrap()
@@ -105,7 +103,20 @@ fn a_surface_crossing_a_dead_sensors_beam_is_not_driven_into() {
     // speed before the navigator carried the traced surface on into the
     // silent beam (`src/navigator/gaps.rs`).
     for (seed, fault) in [(323, "dropout_sensor2"), (908, "dropout_sensor3")] {
-        let summary = run_random(seed, fault);
+        let file = format!("{ROOT}/maps/noise/{fault}.toml");
+        let summary = run_random(seed, &[], &["--noise", &file]);
         assert!(!summary.contains("collision"), "{fault}: {summary}");
+    }
+}
+
+#[test]
+fn healthy_khepera_ivs_under_noise_are_not_stopped_by_the_blind_sensor_rule() {
+    // Two noisy hits of a sensor reading 1 to 3 cm, where the Khepera IV's
+    // response is flat (990 to 1023), lie up to 2 cm apart along its beam;
+    // joined, they made a "surface" that a neighbour's beam crossed while
+    // reading nothing (maps 22, 54 and 145 stopped with `fault`).
+    for seed in [22, 54, 145] {
+        let summary = run_random(seed, &["--robot", "khepera-iv"], &["--noise", "realistic"]);
+        assert!(!summary.contains("fault"), "{seed}: {summary}");
     }
 }
