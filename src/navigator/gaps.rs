@@ -13,6 +13,12 @@
 //! neighbour read that surface too, at the same distance: driving on
 //! into it is held back, turning away is not. The outer guard still
 //! sees the readings as they are. Measured in `docs/noise.md`.
+//! Only a surface that would run on into that beam is carried there: the
+//! line through the sensor's last two hits must cross it (within
+//! [`NEAR_REACH_M`]), and no beam that read something lately may have
+//! read past that line between the hit and the beam ([`SEEN_STEPS`]). A
+//! live neighbour beside a surface that ends or falls away, as the corner
+//! of a box in a squeeze, rightly reads nothing (Khepera III map 586).
 //!
 //! That waits for the surface to come within [`NEAR_M`]: too late at full
 //! speed for a surface *crossing* the robot's way. Sensor 1 reads a box's
@@ -34,6 +40,7 @@ use crate::controllers::Perception;
 use crate::geometry::Pose;
 use crate::hal::{RobotDescription, SensorResponse};
 use nalgebra::Vector2;
+use std::collections::VecDeque;
 
 /// A reading at most this far (m) is taken to reach into the gaps beside it.
 pub(crate) const NEAR_M: f64 = 0.03;
@@ -42,6 +49,27 @@ pub(crate) const NEAR_M: f64 = 0.03;
 /// 20 Hz; a live sensor next to one that reads a surface this near has
 /// mostly read something in that time).
 pub(crate) const SILENT_STEPS: u32 = 60;
+
+/// A near reading is taken into the silent neighbour's beam only if the
+/// surface its sensor traces (through its last two hits) crosses that
+/// beam within this far (m, about the Khepera III's IR range): a surface
+/// that runs away from the beam does not reach into it.
+pub(crate) const NEAR_REACH_M: f64 = 0.2;
+
+/// A surface carried into a silent beam is not carried there if, in the
+/// last this many steps, a beam that read something passed through the
+/// stretch between its hit and the silent beam and read beyond it: the
+/// surface ends before (Khepera III random map 586, where sensor 1 reads
+/// the corner of a box 2 cm away in a squeeze and sensor 2, alive, reads
+/// nothing because there is nothing: the robot had driven on past the
+/// corner with sensor 1 reading the box's face falling away, and was
+/// held back from driving on there again).
+pub(crate) const SEEN_STEPS: u32 = 60;
+/// ...ignoring the first this share of the stretch, next to the hit
+/// (where beams reading the surface itself cross it)...
+pub(crate) const SEEN_FROM_SHARE: f64 = 0.2;
+/// ...and beams that read within this far (m) beyond the stretch.
+pub(crate) const SEEN_MARGIN_M: f64 = 0.005;
 
 /// A traced surface is carried into the beam of a neighbour that has read
 /// nothing for this many steps (1 s at 20 Hz: a dead sensor 2 had read
@@ -93,6 +121,11 @@ pub(crate) struct GapGuard {
     hits: Vec<[Option<Vector2<f64>>; 2]>,
     /// Whether this step's readings gave a silent sensor a reading.
     guessed: bool,
+    /// Steps taken (readings given).
+    step: u32,
+    /// The beams that read something in the last [`SEEN_STEPS`]: the
+    /// step, the sensor, where it looked from and what it hit (odometry frame).
+    beams: VecDeque<(u32, usize, Vector2<f64>, Vector2<f64>)>,
 }
 
 impl GapGuard {
@@ -124,12 +157,51 @@ impl GapGuard {
             silent: vec![0; robot.sensors.len()],
             hits: vec![[None, None]; robot.sensors.len()],
             guessed: false,
+            step: 0,
+            beams: VecDeque::new(),
         }
+    }
+
+    /// How far along sensor `j`'s beam (negative: behind the sensor) the
+    /// line through sensor `i`'s hit before and this one (`hit`, robot
+    /// frame; `pose` the robot's odometry pose) crosses it, if it does.
+    fn crossing(&self, i: usize, hit: Vector2<f64>, pose: &Pose, j: usize) -> Option<f64> {
+        let before = pose.inverse().transform_point(self.hits[i][0]?);
+        let along = hit - before;
+        let (mount, look) = self.mounts[j];
+        let across = look.perp(&along);
+        if across.abs() < 1e-9 {
+            return None;
+        }
+        Some((hit - mount).perp(&along) / across)
+    }
+
+    /// Whether a recent beam of a sensor other than `j` that read
+    /// something passed through the stretch from `a` to `b` (odometry
+    /// frame) and read beyond it.
+    fn seen_through(&self, a: Vector2<f64>, b: Vector2<f64>, j: usize) -> bool {
+        let ab = b - a;
+        self.beams.iter().any(|&(_, k, from, to)| {
+            if k == j {
+                return false;
+            }
+            let along = to - from;
+            let len = along.norm();
+            let across = along.perp(&ab);
+            if across.abs() < 1e-12 || len < 1e-9 {
+                return false;
+            }
+            // from + s·along = a + r·ab, solved for s and r.
+            let s = (a - from).perp(&ab) / across;
+            let r = (a - from).perp(&along) / across;
+            (SEEN_FROM_SHARE..=1.0).contains(&r) && s >= 0.0 && s * len < len - SEEN_MARGIN_M
+        })
     }
 
     /// How far along sensor `j`'s beam the surface through sensor `i`'s
     /// hit before and this one (`hit`, robot frame; `pose` the robot's
-    /// odometry pose) crosses it, if it does within [`TRACE_REACH_M`].
+    /// odometry pose) crosses it, if it does within [`TRACE_REACH_M`]
+    /// while closing in on sensor `i`.
     fn traced_into(&self, i: usize, hit: Vector2<f64>, pose: &Pose, j: usize) -> Option<f64> {
         let before = pose.inverse().transform_point(self.hits[i][0]?);
         let along = hit - before;
@@ -138,14 +210,20 @@ impl GapGuard {
         if along.norm() > SURFACE_GAP_M || closing < CLOSING_SHARE * along.norm() {
             return None;
         }
+        self.crossing(i, hit, pose, j)
+            .filter(|t| (0.0..=TRACE_REACH_M).contains(t))
+    }
+
+    /// Whether the surface sensor `i` reads at `hit` (robot frame), taken
+    /// to cross sensor `j`'s beam `t` along it, has been seen not to reach
+    /// there (see [`SEEN_STEPS`]).
+    fn seen_short(&self, hit: Vector2<f64>, pose: &Pose, j: usize, t: f64) -> bool {
         let (mount, look) = self.mounts[j];
-        let across = look.perp(&along);
-        if across.abs() < 1e-9 {
-            return None;
-        }
-        // mount + t·look = hit + s·along, solved for t.
-        let t = (hit - mount).perp(&along) / across;
-        (0.0..=TRACE_REACH_M).contains(&t).then_some(t)
+        self.seen_through(
+            pose.transform_point(hit),
+            pose.transform_point(mount + look * t),
+            j,
+        )
     }
 
     /// This step's `readings` (as `perception` decoded them, the robot at
@@ -165,6 +243,7 @@ impl GapGuard {
         pose: &Pose,
         exact: bool,
     ) -> &[u32] {
+        self.step += 1;
         self.out.clear();
         self.out.extend_from_slice(readings);
         self.guessed = false;
@@ -175,28 +254,48 @@ impl GapGuard {
                 silent.saturating_add(1)
             };
         }
-        let near = |i: usize| {
-            (perception.detections.get(i) == Some(&true) && perception.distances_m[i] <= NEAR_M)
-                .then(|| perception.distances_m[i])
-        };
-        for &(i, j) in &self.pairs {
-            if perception.detections.get(j) == Some(&false) && self.silent[j] >= SILENT_STEPS {
-                if let Some(d) = near(i) {
-                    self.out[j] = self.responses[j].reading(Some(d));
-                }
-            }
+        while self
+            .beams
+            .front()
+            .is_some_and(|b| b.0 + SEEN_STEPS < self.step)
+        {
+            self.beams.pop_front();
         }
         for (k, hits) in self.hits.iter_mut().enumerate() {
             if perception.detections.get(k) != Some(&true) {
                 *hits = [None, None];
                 continue;
             }
+            self.beams.push_back((
+                self.step,
+                k,
+                pose.transform_point(self.mounts[k].0),
+                pose.transform_point(perception.obstacle_points[k]),
+            ));
             // A hit that has not moved (the robot stopped) keeps the one
             // before, so that the surface stays traced while it stands.
             let hit = pose.transform_point(perception.obstacle_points[k]);
             match hits[1] {
                 Some(last) if (hit - last).norm() < SURFACE_MIN_M => {}
                 last => *hits = [last, Some(hit)],
+            }
+        }
+        let near = |i: usize| {
+            (perception.detections.get(i) == Some(&true) && perception.distances_m[i] <= NEAR_M)
+                .then(|| perception.distances_m[i])
+        };
+        for &(i, j) in &self.pairs {
+            if perception.detections.get(j) == Some(&false) && self.silent[j] >= SILENT_STEPS {
+                // With no line traced yet, as it reads.
+                let hit = perception.obstacle_points[i];
+                let reaches = self.hits[i][0].is_none()
+                    || self
+                        .crossing(i, hit, pose, j)
+                        .filter(|t| (0.0..=NEAR_REACH_M).contains(t))
+                        .is_some_and(|t| !self.seen_short(hit, pose, j, t));
+                if let (Some(d), true) = (near(i), reaches) {
+                    self.out[j] = self.responses[j].reading(Some(d));
+                }
             }
         }
         // Either way round: a surface may cross the way ahead from either side.
@@ -353,5 +452,34 @@ mod tests {
         gaps.readings(&second, &second_seen, &Pose::default(), true);
         let wide = gaps.readings(&second, &second_seen, &on, true).to_vec();
         assert!(!gaps.guessed(), "{wide:?}");
+    }
+    /// Sensor 1 reads a surface 2 cm away as the robot backs up along it
+    /// (a wall beside the way, running on into sensor 2's beam): a silent
+    /// sensor 2 is given it, unless sensor 1 had read past where that
+    /// wall would run, 4 cm further on (the corner of a box in a squeeze,
+    /// Khepera III map 586).
+    #[test]
+    fn a_near_surface_seen_to_end_short_of_the_silent_beam_is_not_carried() {
+        let robot = RobotDescription::khepera_iii();
+        let given = |sighted: bool| {
+            let mut gaps = GapGuard::new(&robot);
+            let mut first = [None; 9];
+            if sighted {
+                first[1] = Some(0.15);
+            }
+            let (r, p) = seen_at(&first);
+            gaps.readings(&r, &p, &Pose::new(0.04, 0.0, 0.0), true);
+            let mut view = [None; 9];
+            view[1] = Some(0.02);
+            let (near, near_seen) = seen_at(&view);
+            let mut last = Vec::new();
+            for k in 1..SILENT_STEPS {
+                let pose = Pose::new(0.04 - 0.0005 * k as f64, 0.0, 0.0);
+                last = gaps.readings(&near, &near_seen, &pose, true).to_vec();
+            }
+            last[2] != near[2]
+        };
+        assert!(given(false), "a wall running on into sensor 2's beam");
+        assert!(!given(true), "sensor 1 read past where it would run");
     }
 }
