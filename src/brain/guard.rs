@@ -24,6 +24,17 @@
 //! proportion to the clearance ahead and it comes to rest at the stop
 //! distance.
 //!
+//! A round body (the Khepera IV's) is kept, for a point within a
+//! sensor's minimum range, by its circle rather than its polygon's
+//! corners: turning on the spot moves no part of the circle, which holds
+//! the polygon, so a round robot touching a wall may still turn away from
+//! it. (Held by the corners of its 32-sided outline, each of which turning
+//! swings a fraction of a millimetre out past its neighbour's edge, it
+//! could only drive straight beside a wall it touched, and under noise,
+//! where its flat response near the top reads touching for anything
+//! within a few centimetres, it was held in place: see
+//! `navigator::sensing`.)
+//!
 //! Two neighbouring beams that both hit, nearer each other than the
 //! body is wide, are taken to have hit one surface: the guard keeps the
 //! body off the segment between their points too (a wall lying across
@@ -89,6 +100,8 @@ pub struct ClearanceGuard {
     /// The body's edges, from each corner to the next.
     edges: Vec<Edge>,
     reach_m: f64,
+    /// The body's radius when it is round (see the module's doc).
+    round_m: Option<f64>,
     decoders: Decoders,
     /// Each sensor's minimum range (m).
     min_ranges_m: Vec<f64>,
@@ -193,7 +206,12 @@ impl ClearanceGuard {
             .iter()
             .map(|s| {
                 let at = Vector2::new(s.x_m, s.y_m);
-                (at, [nearest_edge_normal(&corners, &normals, at)])
+                // A round body's side at a sensor on its rim faces away from its centre.
+                let normal = match robot.round_body_radius_m() {
+                    Some(_) if at.norm() > 0.0 => at.normalize(),
+                    _ => nearest_edge_normal(&corners, &normals, at),
+                };
+                (at, [normal])
             })
             .collect();
         let edges = (0..corners.len())
@@ -216,6 +234,7 @@ impl ClearanceGuard {
             corners,
             edges,
             reach_m: robot.body_radius_m(),
+            round_m: robot.round_body_radius_m(),
             decoders: perceive::decoders(&robot.sensors),
             min_ranges_m: robot
                 .sensors
@@ -255,7 +274,7 @@ impl ClearanceGuard {
             }
             let at = self.perception.obstacle_points[i];
             let saturated = self.perception.distances_m[i] <= self.min_ranges_m[i] + 1e-9;
-            let now = self.distance_to_body(at);
+            let now = self.clearance(at, saturated);
             let wall = saturated.then(|| {
                 let (mount, normals) = self.beams[i];
                 let depths_at = self.depths_now.len();
@@ -309,6 +328,14 @@ impl ClearanceGuard {
     /// now), stay out of `wall` beyond their depths now (m; negative when
     /// one goes deeper).
     fn wall_margin(&self, wall: &Wall, pose: &Pose) -> f64 {
+        if self.round_m.is_some() {
+            // The circle's reach along each normal moves with its centre.
+            return wall
+                .normals
+                .iter()
+                .map(|n| 1e-9 - Vector2::new(pose.x, pose.y).dot(n))
+                .fold(f64::INFINITY, f64::min);
+        }
         let (s, c) = pose.theta.sin_cos();
         let n = self.corners.len();
         let mut least = f64::INFINITY;
@@ -331,6 +358,17 @@ impl ClearanceGuard {
     /// This step's sensed points (robot frame, m).
     pub fn points(&self) -> impl Iterator<Item = Vector2<f64>> + '_ {
         self.sensed.iter().map(|s| s.at)
+    }
+
+    /// The signed distance from `q` (body frame) to the body, as the
+    /// guard keeps it from a point sensed there: for a point within a
+    /// sensor's minimum range on a round body, to its circle (see the
+    /// module's doc), else to its polygon.
+    fn clearance(&self, q: Vector2<f64>, saturated: bool) -> f64 {
+        match self.round_m {
+            Some(r) if saturated => q.norm() - r,
+            _ => self.distance_to_body(q),
+        }
     }
 
     /// The signed distance from `q` (body frame) to the body polygon:
@@ -405,7 +443,7 @@ impl ClearanceGuard {
                 // The point in the moved body's frame.
                 let d = p.at - Vector2::new(pose.x, pose.y);
                 let q = Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
-                if !take(self.distance_to_body(q) - self.need(p)) {
+                if !take(self.clearance(q, p.saturated) - self.need(p)) {
                     return false;
                 }
                 // Within the minimum range: no deeper into the wall it may touch.
@@ -835,6 +873,40 @@ mod tests {
             assert_eq!(g.limit(spin).0, Command::default(), "turning {w}");
         }
         assert_eq!(g.limit(forward(0.2)).0.v_m_s, 0.0);
+    }
+
+    #[test]
+    fn a_round_body_touching_a_wall_may_turn_on_the_spot_and_back_away_but_not_approach() {
+        let robot = RobotDescription::khepera_iv();
+        let mut g = ClearanceGuard::new(
+            &robot,
+            GuardSettings {
+                stop_m: 0.004,
+                horizon_s: 0.25,
+            },
+        );
+        // The right-hand sensor (number 5, at -90 degrees) touching.
+        let mut r: Vec<u32> = robot
+            .sensors
+            .iter()
+            .map(|s| s.response.reading(None))
+            .collect();
+        r[5] = robot.sensors[5].response.reading(Some(0.0));
+        g.observe(&r);
+        assert!(g.saturated());
+        for omega in [-1.4, 1.4] {
+            let spin = Command {
+                v_m_s: 0.0,
+                omega_rad_s: omega,
+            };
+            assert_eq!(g.limit(spin).0, spin, "turning on the spot, {omega} rad/s");
+        }
+        assert_eq!(g.limit(forward(0.1)).0, forward(0.1), "driving on along it");
+        let towards = Command {
+            v_m_s: 0.1,
+            omega_rad_s: -1.0,
+        };
+        assert_eq!(g.limit(towards).0.v_m_s, 0.0, "curving into it");
     }
 
     #[test]
