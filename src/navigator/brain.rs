@@ -746,7 +746,11 @@ impl Brain for NavigatorBrain {
         } else {
             self.guard_readings.extend_from_slice(&self.readings);
         }
-        self.sensing.as_touching(&mut self.guard_readings);
+        // Driving straight out of its start (the way chosen on the first
+        // step), a flat response's reading near its top may be touching
+        // (see `super::sensing`).
+        let starting = self.start_way.is_some() && self.start_slid_m < START_SLIDE_M;
+        self.sensing.as_touching(&mut self.guard_readings, starting);
         self.guard.observe(&self.guard_readings);
         self.body.prepare(&self.grid, &pose);
         let (guard, body, grid) = (&self.guard, &self.body, &self.grid);

@@ -40,6 +40,16 @@
 //! centimetres out, and taking all that as touching would stop the robot
 //! well clear of walls.
 //!
+//! Such a flat top is what a Khepera IV starting beside something reads:
+//! a sensor whose gain falls short reads about 3 cm whatever the surface's
+//! true distance from 0 to 3 cm, and while the robot drives straight out
+//! of its start (no way yet mapped, see `navigator::brain`) its guard saw
+//! that reading hold still as it closed in (Khepera IV maps 25, 153, 369
+//! under realistic noise: it backed or drove into a wall beside it). So
+//! while it drives out of its start, a reading within [`START_TOUCH_WIDTHS`]
+//! of touching is touching on such a response too; the robot then turns
+//! out instead, which a round body may do on the spot.
+//!
 //! Without noise the estimated noise falls to 0 within a second or so and
 //! every count above the floor is an obstacle, as without this stage. The
 //! brain starts from a declared expected noise (`sense.ir_noise_sd`, as a
@@ -69,6 +79,12 @@ pub(crate) const TOUCH_WIDTHS: f64 = 3.0;
 /// ...where a reading that far short decodes to at most this beyond the
 /// minimum range (m).
 pub(crate) const TOUCH_SPAN_M: f64 = 0.015;
+
+/// While driving out of its start, a reading this many noise widths or
+/// fewer short of touching is touching where the response is flat near
+/// its top: one and a half gain standard deviations (3 widths caught 25
+/// and 228 fewer; 6 held it back more: Khepera IV, realistic noise).
+pub(crate) const START_TOUCH_WIDTHS: f64 = 4.5;
 
 /// The navigator's reading of its IR sensors under noise.
 #[derive(Debug, Clone)]
@@ -133,29 +149,33 @@ impl IrInterpretation {
     /// one near its sensor's touching reading becomes that (see the
     /// module's doc). Only the guard's: the map keeps the readings as they
     /// are, since points moved nearer close passages the robot fits
-    /// through (see above).
-    pub fn as_touching(&self, readings: &mut [u32]) {
+    /// through (see above). `starting`: the robot is driving straight out
+    /// of its start, where a flat response's band counts too.
+    pub fn as_touching(&self, readings: &mut [u32], starting: bool) {
         let sd = self.floor.noise_sd();
         if sd == 0.0 {
             return;
         }
         for (i, r) in readings.iter_mut().enumerate().take(self.touching.len()) {
-            if self.plausible(i, *r) && self.near_touching(i, *r, sd) {
+            let touching = self.near_touching(i, *r, TOUCH_WIDTHS * sd, true)
+                || (starting && self.near_touching(i, *r, START_TOUCH_WIDTHS * sd, false));
+            if self.plausible(i, *r) && touching {
                 *r = self.touching[i];
             }
         }
     }
 
-    /// Whether sensor `i`'s reading `r` lies within [`TOUCH_WIDTHS`] of
-    /// noise `sd` of its touching reading, where the reading at that
-    /// band's far edge decodes to [`TOUCH_SPAN_M`] or less beyond the
-    /// minimum range.
-    fn near_touching(&self, i: usize, r: u32, sd: f64) -> bool {
-        let band = TOUCH_WIDTHS * sd;
+    /// Whether sensor `i`'s reading `r` lies within `band` (counts) of
+    /// its touching reading and, if `steep`, where the reading at
+    /// [`TOUCH_WIDTHS`]' far edge decodes to [`TOUCH_SPAN_M`] or less
+    /// beyond the minimum range; if not `steep`, where it does not (a
+    /// steep response's band is the usual one's).
+    fn near_touching(&self, i: usize, r: u32, band: f64, steep: bool) -> bool {
         let touching = self.touching[i];
         if touching.abs_diff(r) as f64 > band {
             return false;
         }
+        let band = TOUCH_WIDTHS * self.floor.noise_sd();
         let (lo, hi) = (
             self.nothing[i].min(self.ceiling[i]),
             self.ceiling[i].max(self.nothing[i]),
@@ -169,7 +189,7 @@ impl IrInterpretation {
             .round()
             .clamp(lo as f64, hi as f64);
         let (response, min_range) = &self.responses[i];
-        response.distance(edge as u32) - min_range <= TOUCH_SPAN_M
+        (response.distance(edge as u32) - min_range <= TOUCH_SPAN_M) == steep
     }
 
     /// Whether `r` lies between sensor `i`'s floor and ceiling (an
@@ -234,7 +254,7 @@ mod tests {
         let mut r = [18, near, short, 3960, 18, 18, 18, 18, 18];
         s.interpret(&mut r);
         assert_eq!(r[1], near, "the map keeps the reading");
-        s.as_touching(&mut r);
+        s.as_touching(&mut r, false);
         assert_eq!(r[1], 3960, "just short of touching is touching");
         assert_eq!(r[2], short, "further short is not");
         assert_eq!(r[3], 3960);
@@ -247,7 +267,7 @@ mod tests {
             s.interpret(&mut [18; 9]);
         }
         let mut r = [18, 3900, 18, 18, 18, 18, 18, 18, 18];
-        s.as_touching(&mut r);
+        s.as_touching(&mut r, false);
         assert_eq!(r[1], 3900, "without noise a reading is what it says");
         // The Khepera IV reads within 3 % of its top from 0 to 3 cm: three
         // noise widths there span centimetres, not a touch.
@@ -256,7 +276,7 @@ mod tests {
         let top = k4.sensors[0].response.reading(Some(0.0));
         let mut r = vec![top - 20; k4.sensors.len()];
         s.interpret(&mut r);
-        s.as_touching(&mut r);
+        s.as_touching(&mut r, false);
         assert_eq!(r[0], top - 20);
     }
 
