@@ -201,13 +201,14 @@ impl ClearanceGuard {
                 Vector2::new(e.y, -e.x) / e.norm()
             })
             .collect();
+        let round_m = robot.round_body_radius_m();
         let beams = robot
             .sensors
             .iter()
             .map(|s| {
                 let at = Vector2::new(s.x_m, s.y_m);
                 // A round body's side at a sensor on its rim faces away from its centre.
-                let normal = match robot.round_body_radius_m() {
+                let normal = match round_m {
                     Some(_) if at.norm() > 0.0 => at.normalize(),
                     _ => nearest_edge_normal(&corners, &normals, at),
                 };
@@ -234,7 +235,7 @@ impl ClearanceGuard {
             corners,
             edges,
             reach_m: robot.body_radius_m(),
-            round_m: robot.round_body_radius_m(),
+            round_m,
             decoders: perceive::decoders(&robot.sensors),
             min_ranges_m: robot
                 .sensors

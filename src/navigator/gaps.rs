@@ -162,11 +162,16 @@ impl GapGuard {
         }
     }
 
+    /// Sensor `i`'s hit before this one, in the robot frame (`pose` the
+    /// robot's odometry pose), if it has one.
+    fn hit_before(&self, i: usize, pose: &Pose) -> Option<Vector2<f64>> {
+        Some(pose.inverse().transform_point(self.hits[i][0]?))
+    }
+
     /// How far along sensor `j`'s beam (negative: behind the sensor) the
-    /// line through sensor `i`'s hit before and this one (`hit`, robot
-    /// frame; `pose` the robot's odometry pose) crosses it, if it does.
-    fn crossing(&self, i: usize, hit: Vector2<f64>, pose: &Pose, j: usize) -> Option<f64> {
-        let before = pose.inverse().transform_point(self.hits[i][0]?);
+    /// line through a sensor's hit `before` and this one (`hit`, both robot
+    /// frame) crosses it, if it does.
+    fn crossing(&self, before: Vector2<f64>, hit: Vector2<f64>, j: usize) -> Option<f64> {
         let along = hit - before;
         let (mount, look) = self.mounts[j];
         let across = look.perp(&along);
@@ -203,14 +208,14 @@ impl GapGuard {
     /// odometry pose) crosses it, if it does within [`TRACE_REACH_M`]
     /// while closing in on sensor `i`.
     fn traced_into(&self, i: usize, hit: Vector2<f64>, pose: &Pose, j: usize) -> Option<f64> {
-        let before = pose.inverse().transform_point(self.hits[i][0]?);
+        let before = self.hit_before(i, pose)?;
         let along = hit - before;
         let mount_i = self.mounts[i].0;
         let closing = (before - mount_i).norm() - (hit - mount_i).norm();
         if along.norm() > SURFACE_GAP_M || closing < CLOSING_SHARE * along.norm() {
             return None;
         }
-        self.crossing(i, hit, pose, j)
+        self.crossing(before, hit, j)
             .filter(|t| (0.0..=TRACE_REACH_M).contains(t))
     }
 
@@ -266,15 +271,11 @@ impl GapGuard {
                 *hits = [None, None];
                 continue;
             }
-            self.beams.push_back((
-                self.step,
-                k,
-                pose.transform_point(self.mounts[k].0),
-                pose.transform_point(perception.obstacle_points[k]),
-            ));
+            let hit = pose.transform_point(perception.obstacle_points[k]);
+            self.beams
+                .push_back((self.step, k, pose.transform_point(self.mounts[k].0), hit));
             // A hit that has not moved (the robot stopped) keeps the one
             // before, so that the surface stays traced while it stands.
-            let hit = pose.transform_point(perception.obstacle_points[k]);
             match hits[1] {
                 Some(last) if (hit - last).norm() < SURFACE_MIN_M => {}
                 last => *hits = [last, Some(hit)],
@@ -288,11 +289,13 @@ impl GapGuard {
             if perception.detections.get(j) == Some(&false) && self.silent[j] >= SILENT_STEPS {
                 // With no line traced yet, as it reads.
                 let hit = perception.obstacle_points[i];
-                let reaches = self.hits[i][0].is_none()
-                    || self
-                        .crossing(i, hit, pose, j)
+                let reaches = match self.hit_before(i, pose) {
+                    None => true,
+                    Some(before) => self
+                        .crossing(before, hit, j)
                         .filter(|t| (0.0..=NEAR_REACH_M).contains(t))
-                        .is_some_and(|t| !self.seen_short(hit, pose, j, t));
+                        .is_some_and(|t| !self.seen_short(hit, pose, j, t)),
+                };
                 if let (Some(d), true) = (near(i), reaches) {
                     self.out[j] = self.responses[j].reading(Some(d));
                 }

@@ -156,26 +156,31 @@ impl IrInterpretation {
         if sd == 0.0 {
             return;
         }
+        let widest = TOUCH_WIDTHS.max(START_TOUCH_WIDTHS) * sd;
         for (i, r) in readings.iter_mut().enumerate().take(self.touching.len()) {
-            let touching = self.near_touching(i, *r, TOUCH_WIDTHS * sd, true)
-                || (starting && self.near_touching(i, *r, START_TOUCH_WIDTHS * sd, false));
-            if self.plausible(i, *r) && touching {
+            let short = self.touching[i].abs_diff(*r) as f64;
+            if short > widest || !self.plausible(i, *r) {
+                continue;
+            }
+            let widths = if self.steep_at_top(i, sd) {
+                TOUCH_WIDTHS
+            } else if starting {
+                START_TOUCH_WIDTHS
+            } else {
+                continue;
+            };
+            if short <= widths * sd {
                 *r = self.touching[i];
             }
         }
     }
 
-    /// Whether sensor `i`'s reading `r` lies within `band` (counts) of
-    /// its touching reading and, if `steep`, where the reading at
-    /// [`TOUCH_WIDTHS`]' far edge decodes to [`TOUCH_SPAN_M`] or less
-    /// beyond the minimum range; if not `steep`, where it does not (a
-    /// steep response's band is the usual one's).
-    fn near_touching(&self, i: usize, r: u32, band: f64, steep: bool) -> bool {
+    /// Whether sensor `i`'s response is steep near its top under noise
+    /// `sd` (counts): a reading [`TOUCH_WIDTHS`] short of touching decodes
+    /// to [`TOUCH_SPAN_M`] or less beyond the minimum range.
+    fn steep_at_top(&self, i: usize, sd: f64) -> bool {
         let touching = self.touching[i];
-        if touching.abs_diff(r) as f64 > band {
-            return false;
-        }
-        let band = TOUCH_WIDTHS * self.floor.noise_sd();
+        let band = TOUCH_WIDTHS * sd;
         let (lo, hi) = (
             self.nothing[i].min(self.ceiling[i]),
             self.ceiling[i].max(self.nothing[i]),
@@ -189,7 +194,7 @@ impl IrInterpretation {
             .round()
             .clamp(lo as f64, hi as f64);
         let (response, min_range) = &self.responses[i];
-        (response.distance(edge as u32) - min_range <= TOUCH_SPAN_M) == steep
+        response.distance(edge as u32) - min_range <= TOUCH_SPAN_M
     }
 
     /// Whether `r` lies between sensor `i`'s floor and ceiling (an
