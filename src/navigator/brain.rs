@@ -750,7 +750,8 @@ impl Brain for NavigatorBrain {
         // step), a flat response's reading near its top may be touching
         // (see `super::sensing`).
         let starting = self.start_way.is_some() && self.start_slid_m < START_SLIDE_M;
-        self.sensing.as_touching(&mut self.guard_readings, starting);
+        self.sensing
+            .as_touching(&mut self.guard_readings, starting, &pose);
         self.guard.observe(&self.guard_readings);
         self.body.prepare(&self.grid, &pose);
         let (guard, body, grid) = (&self.guard, &self.body, &self.grid);

@@ -40,6 +40,15 @@
 //! centimetres out, and taking all that as touching would stop the robot
 //! well clear of walls.
 //!
+//! A touch also holds while the robot stands still: what a sensor touched
+//! on the last step is still there if the robot has not moved, whatever
+//! one noisy reading says. Without that, one reading of a touching
+//! sensor that fell just out of the band (a tail of the noise, once in a
+//! few hundred readings) let through the very command the touch held
+//! back: on Khepera III map 927, boxed in from its start, the robot stood
+//! for 15 s touching a wall on its rear left, then backed into it at
+//! noise scales 0.05 to 0.25 and 2.
+//!
 //! Such a flat top is what a Khepera IV starting beside something reads:
 //! a sensor whose gain falls short reads about 3 cm whatever the surface's
 //! true distance from 0 to 3 cm, and while the robot drives straight out
@@ -56,8 +65,10 @@
 //! fraction of the sensor's reading span), so it is careful from its first
 //! step; it never sees the noise model's drawn values.
 
+use super::vanished::{STILL_M, STILL_RAD};
 use crate::brain::guard::min_range_m;
 use crate::brain::reading_floor::ReadingFloor;
+use crate::geometry::{normalize_angle, Pose};
 use crate::hal::{SensorPlacement, SensorResponse};
 
 /// A reading this many noise widths above its floor is an obstacle at once.
@@ -100,6 +111,10 @@ pub(crate) struct IrInterpretation {
     responses: Vec<(SensorResponse, f64)>,
     /// Whether each sensor's last reading was [`AGREE_WIDTHS`] above its floor.
     was_above: Vec<bool>,
+    /// Whether each sensor's last reading was taken as touching.
+    was_touching: Vec<bool>,
+    /// Where the robot was (by its odometry) on the last step.
+    last_pose: Option<Pose>,
 }
 
 impl IrInterpretation {
@@ -121,6 +136,8 @@ impl IrInterpretation {
                 .map(|s| (s.response.clone(), min_range_m(&s.response)))
                 .collect(),
             was_above: vec![false; sensors.len()],
+            was_touching: vec![false; sensors.len()],
+            last_pose: None,
         }
     }
 
@@ -150,29 +167,51 @@ impl IrInterpretation {
     /// module's doc). Only the guard's: the map keeps the readings as they
     /// are, since points moved nearer close passages the robot fits
     /// through (see above). `starting`: the robot is driving straight out
-    /// of its start, where a flat response's band counts too.
-    pub fn as_touching(&self, readings: &mut [u32], starting: bool) {
+    /// of its start, where a flat response's band counts too. `pose`: the
+    /// robot's pose by its odometry; a sensor touching something on the
+    /// last step still touches it while the robot has not moved.
+    pub fn as_touching(&mut self, readings: &mut [u32], starting: bool, pose: &Pose) {
+        let still = self.last_pose.is_some_and(|p| {
+            (pose.position() - p.position()).norm() < STILL_M
+                && normalize_angle(pose.theta - p.theta).abs() < STILL_RAD
+        });
+        self.last_pose = Some(*pose);
         let sd = self.floor.noise_sd();
         if sd == 0.0 {
             return;
         }
         let widest = TOUCH_WIDTHS.max(START_TOUCH_WIDTHS) * sd;
         for (i, r) in readings.iter_mut().enumerate().take(self.touching.len()) {
-            let short = self.touching[i].abs_diff(*r) as f64;
-            if short > widest || !self.plausible(i, *r) {
-                continue;
-            }
-            let widths = if self.steep_at_top(i, sd) {
-                TOUCH_WIDTHS
-            } else if starting {
-                START_TOUCH_WIDTHS
-            } else {
-                continue;
-            };
-            if short <= widths * sd {
+            // Held while still only where the band is narrow in distance:
+            // on a flat top, the wider band near the start already errs on
+            // the near side (holding it too kept Khepera IV starts in
+            // place under noise).
+            let held = still && self.was_touching[i] && self.plausible(i, *r);
+            let touching = self.in_touching_band(i, *r, sd, widest, starting)
+                || (held && self.steep_at_top(i, sd));
+            self.was_touching[i] = touching;
+            if touching {
                 *r = self.touching[i];
             }
         }
+    }
+
+    /// Whether sensor `i`'s reading `r` lies within its touching band
+    /// (see [`IrInterpretation::as_touching`]) under noise `sd` (counts),
+    /// no band being wider than `widest` counts.
+    fn in_touching_band(&self, i: usize, r: u32, sd: f64, widest: f64, starting: bool) -> bool {
+        let short = self.touching[i].abs_diff(r) as f64;
+        if short > widest || !self.plausible(i, r) {
+            return false;
+        }
+        let widths = if self.steep_at_top(i, sd) {
+            TOUCH_WIDTHS
+        } else if starting {
+            START_TOUCH_WIDTHS
+        } else {
+            return false;
+        };
+        short <= widths * sd
     }
 
     /// Whether sensor `i`'s response is steep near its top under noise
@@ -259,10 +298,31 @@ mod tests {
         let mut r = [18, near, short, 3960, 18, 18, 18, 18, 18];
         s.interpret(&mut r);
         assert_eq!(r[1], near, "the map keeps the reading");
-        s.as_touching(&mut r, false);
+        s.as_touching(&mut r, false, &Pose::default());
         assert_eq!(r[1], 3960, "just short of touching is touching");
         assert_eq!(r[2], short, "further short is not");
         assert_eq!(r[3], 3960);
+    }
+
+    #[test]
+    fn a_touch_holds_while_the_robot_stands_still_and_ends_once_it_moves() {
+        let mut s = interpretation(1.0 / 60.0);
+        let (near, short) = (3960 - 2 * 66, 3960 - 4 * 66);
+        let here = Pose::default();
+        // The declared noise (66 counts) stands: the readings go to the
+        // guard's stage directly, as the interpretation would pass them.
+        let mut r = [18, near, 18, 18, 18, 18, 18, 18, 18];
+        s.as_touching(&mut r, false, &here);
+        assert_eq!(r[1], 3960);
+        // One noisy reading further short, the robot still where it was:
+        // what it touched is still there.
+        let mut r = [18, short, 18, 18, 18, 18, 18, 18, 18];
+        s.as_touching(&mut r, false, &here);
+        assert_eq!(r[1], 3960, "standing still, a touch holds");
+        // The robot moved: the reading is what it says again.
+        let mut r = [18, short, 18, 18, 18, 18, 18, 18, 18];
+        s.as_touching(&mut r, false, &Pose::new(0.01, 0.0, 0.0));
+        assert_eq!(r[1], short, "moved, the touch is read afresh");
     }
 
     #[test]
@@ -272,7 +332,7 @@ mod tests {
             s.interpret(&mut [18; 9]);
         }
         let mut r = [18, 3900, 18, 18, 18, 18, 18, 18, 18];
-        s.as_touching(&mut r, false);
+        s.as_touching(&mut r, false, &Pose::default());
         assert_eq!(r[1], 3900, "without noise a reading is what it says");
         // The Khepera IV reads within 3 % of its top from 0 to 3 cm: three
         // noise widths there span centimetres, not a touch.
@@ -281,7 +341,7 @@ mod tests {
         let top = k4.sensors[0].response.reading(Some(0.0));
         let mut r = vec![top - 20; k4.sensors.len()];
         s.interpret(&mut r);
-        s.as_touching(&mut r, false);
+        s.as_touching(&mut r, false, &Pose::default());
         assert_eq!(r[0], top - 20);
     }
 
