@@ -173,6 +173,12 @@ pub struct NavigatorBrain {
     /// How much further this slide goes on before manoeuvres may take over (m).
     slide_commit_m: f64,
     free_steps: u32,
+    /// Since when the robot has been held back here without getting
+    /// nearer its waypoint (see [`HELD_LIMIT_S`]), the waypoint, and the
+    /// nearest it has come to it since (m).
+    held_since_s: Option<f64>,
+    held_target: Vector2<f64>,
+    held_best_m: f64,
     /// The cosine of each sensor's heading on the robot.
     sensor_cos: Vec<f64>,
     /// Each sensor's minimum range (m): nearer, its reading saturates.
@@ -285,6 +291,9 @@ impl NavigatorBrain {
             slide_way: 0.0,
             slide_commit_m: 0.0,
             free_steps: 0,
+            held_since_s: None,
+            held_target: Vector2::zeros(),
+            held_best_m: f64::INFINITY,
             sensor_cos: robot.sensors.iter().map(|s| s.heading_rad.cos()).collect(),
             min_ranges_m: robot
                 .sensors
@@ -449,6 +458,53 @@ impl NavigatorBrain {
             .is_some_and(|&c| (c as f64) < self.plan_radius_m * 1000.0 - 0.5)
     }
 
+    /// Whether the robot, held back this step or sliding out of a hold
+    /// (`engaged`), has been held at `here` for [`HELD_LIMIT_S`] without
+    /// coming [`HELD_PROGRESS_M`] nearer `target`: then the way ahead is to
+    /// be marked blocked, as when no command makes progress at all.
+    ///
+    /// Why: the stuck rule counts only steps on which no command of the fan
+    /// makes progress, and a slide or a fan command that gains a
+    /// millimetre starts it again. Held by the guard where the map shows
+    /// the route open (a surface the beams see only from the side, traced
+    /// on into a silent beam ahead), the robot could creep up, be held,
+    /// back off a slide's length and drive up again, or dither in place a
+    /// millimetre at a time, for tens of seconds (Khepera IV maps 167,
+    /// 400 and 719 shuttled so for about 15 s, 887 dithered until the
+    /// stall watch gave up). The watch ends once the robot has driven
+    /// free for a while or its waypoint moved (a new route).
+    fn held_without_progress(
+        &mut self,
+        engaged: bool,
+        here: Vector2<f64>,
+        target: Vector2<f64>,
+    ) -> bool {
+        if !engaged {
+            if self.free_steps >= 20 {
+                self.held_since_s = None;
+            }
+            return false;
+        }
+        let distance = (target - here).norm();
+        let fresh = (target - self.held_target).norm() > HELD_PROGRESS_M
+            || distance < self.held_best_m - HELD_PROGRESS_M;
+        match self.held_since_s {
+            Some(since) if !fresh => {
+                self.held_best_m = self.held_best_m.min(distance);
+                if self.time_s - since >= HELD_LIMIT_S {
+                    self.held_since_s = None;
+                    return true;
+                }
+            }
+            _ => {
+                self.held_since_s = Some(self.time_s);
+                self.held_target = target;
+                self.held_best_m = distance;
+            }
+        }
+        false
+    }
+
     /// Marks blocked the disc just ahead of the robot at `here` on its way
     /// to `target` (never the robot's own cell).
     fn block_towards(&mut self, here: Vector2<f64>, target: Vector2<f64>) {
@@ -600,6 +656,17 @@ const SLIDE_M: f64 = 0.5;
 
 /// A slide, once begun, goes on this far unless the checks stop it (m).
 const SLIDE_COMMIT_M: f64 = 0.06;
+
+/// Held back this long (s) without coming [`HELD_PROGRESS_M`] nearer its
+/// waypoint, the robot marks the way ahead blocked (see
+/// [`NavigatorBrain::held_without_progress`]): long enough for the fan to
+/// turn it, or a slide ([`SLIDE_COMMIT_M`], about a second) to back it
+/// out and the follower to drive it on round what held it; a shuttle of
+/// slide and drive up again takes about two seconds.
+const HELD_LIMIT_S: f64 = 3.0;
+/// Nearer the waypoint by this (m) is progress out of a hold (creeping
+/// in by the fan's millimetres is not).
+const HELD_PROGRESS_M: f64 = 0.02;
 
 /// A robot that starts with a reading this near (m)...
 const START_NEAR_M: f64 = 0.05;
@@ -886,7 +953,8 @@ impl Brain for NavigatorBrain {
                 self.slide_way = 0.0;
             }
         }
-        if self.stuck_steps as f64 * dt_s >= self.settings.stuck_s {
+        let held_too_long = self.held_without_progress(held || committed.is_some(), here, target);
+        if held_too_long || self.stuck_steps as f64 * dt_s >= self.settings.stuck_s {
             self.stuck_steps = 0;
             self.block_towards(here, target);
             self.plan.clear();
