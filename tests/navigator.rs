@@ -404,3 +404,26 @@ fn boxed_in_starts_under_realistic_noise_end_without_a_collision() {
         assert_eq!(run.outcome, Outcome::Unreachable, "seed {seed}");
     }
 }
+
+#[test]
+fn a_khepera_iv_held_back_where_its_map_shows_the_way_open_moves_on() {
+    // Random Khepera IV maps where the guard holds the robot back (a
+    // surface its beams see only from the side, traced on into a silent
+    // beam ahead) though the route on the map is open: on 719 it shuttled
+    // for 15 s (creep up, held, slide back, drive up again) and timed out;
+    // on 887 it dithered in place a millimetre at a time until the stall
+    // watch gave up after 64 s. Held 3 s without getting nearer its
+    // waypoint, it marks the way ahead blocked and plans round it.
+    let robot = RobotDescription::khepera_iv();
+    let config = BrainConfig::new(builtin_kind("navigator").unwrap());
+    let run = |seed: u64| {
+        let map = random_map(seed, &RandomMapSpec::default(), &robot);
+        Simulation::with_brain(&map, &robot, &config, RunOptions::default())
+            .unwrap()
+            .run(false)
+    };
+    assert_eq!(run(719).outcome, Outcome::Goal);
+    let dithered = run(887);
+    assert_ne!(dithered.outcome, Outcome::Collision);
+    assert!(dithered.sim_time_s < 40.0, "{}", dithered.sim_time_s);
+}
