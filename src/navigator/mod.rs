@@ -39,7 +39,9 @@
 //!    against the map (the body swept over two steps against the mapped
 //!    points, which the beams may no longer see); where that would hold
 //!    most of it back, a fan of slow commands is tried, then backing away,
-//!    and a place it stays stuck in is marked blocked and planned round.
+//!    and a place it stays stuck in (no command makes progress, or it is
+//!    held there 3 s without getting nearer its waypoint) is marked
+//!    blocked and planned round.
 //! 6. **Termination** (`termination.rs`): no route on what was seen ends
 //!    the run as unreachable, soundly; passages too narrow for the body,
 //!    a driving budget that grows with the area seen, and a stall watch
