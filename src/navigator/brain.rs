@@ -776,11 +776,17 @@ impl Brain for NavigatorBrain {
         } else {
             -1.0
         };
-        let slide = [first_way, -first_way]
-            .into_iter()
-            .filter(|_| self.slid_m < SLIDE_M)
-            .map(|way| allow(straight(way)))
-            .find(|a| a.v_m_s.abs() >= 0.1 * SLIDE_SPEED * self.follower.v_max);
+        // Worked out only when wanted (a slide going on, or held with no
+        // manoeuvre that passes): each way is a guard and a body check,
+        // bisected when it fails, and most steps want neither.
+        let slid_m = self.slid_m;
+        let slide = || {
+            [first_way, -first_way]
+                .into_iter()
+                .filter(|_| slid_m < SLIDE_M)
+                .map(|way| allow(straight(way)))
+                .find(|a| a.v_m_s.abs() >= 0.1 * SLIDE_SPEED * self.follower.v_max)
+        };
         if !self.start_checked {
             self.start_checked = true;
             // Away from what is near: behind it if what the sensors
@@ -830,8 +836,11 @@ impl Brain for NavigatorBrain {
         // A slide once begun goes on for a while: stopping as soon as a
         // manoeuvre makes a millimetre of progress would have the robot
         // shuttle between the two in place.
-        let committed =
-            slide.filter(|a| self.slide_commit_m > 0.0 && a.v_m_s.signum() == self.slide_way);
+        let committed = if self.slide_commit_m > 0.0 {
+            slide().filter(|a| a.v_m_s.signum() == self.slide_way)
+        } else {
+            None
+        };
         if committed.is_none() {
             self.slide_commit_m = 0.0;
         }
@@ -865,18 +874,20 @@ impl Brain for NavigatorBrain {
                 // No way forward: drive straight out first (a robot pressed
                 // against something may not turn, but may slide along it
                 // or back away).
-                None if slide.is_some() => {
-                    command = slide.unwrap_or(allowed);
-                    manoeuvring = true;
-                    self.manoeuvres += 1;
-                    self.slid_m += command.v_m_s.abs() * dt_s;
-                    self.slide_way = command.v_m_s.signum();
-                    self.slide_commit_m = SLIDE_COMMIT_M;
-                }
-                None => {
-                    command = allowed;
-                    self.stuck_steps += 1;
-                }
+                None => match slide() {
+                    Some(out) => {
+                        command = out;
+                        manoeuvring = true;
+                        self.manoeuvres += 1;
+                        self.slid_m += command.v_m_s.abs() * dt_s;
+                        self.slide_way = command.v_m_s.signum();
+                        self.slide_commit_m = SLIDE_COMMIT_M;
+                    }
+                    None => {
+                        command = allowed;
+                        self.stuck_steps += 1;
+                    }
+                },
             }
         } else {
             self.stuck_steps = 0;
