@@ -50,6 +50,7 @@ use crate::controllers::Command;
 use crate::geometry::Pose;
 use crate::hal::RobotDescription;
 use nalgebra::Vector2;
+use std::cell::Cell;
 
 /// The horizon (s): two control steps at 20 Hz, so that the motion of
 /// the next step is always inside it (the check runs again each step).
@@ -119,10 +120,20 @@ pub(crate) struct BodyCheck {
     horizon_s: f64,
     stop_m: f64,
     /// The prepared pose, whether anything mapped is near it, and each
-    /// outline point's bound there.
+    /// outline point's place there (odometry frame).
     pose: Pose,
     near: bool,
-    now: Vec<f64>,
+    placed: Vec<Vector2<f64>>,
+    /// Each outline point's bound at the prepared pose from the disc of
+    /// its own cell alone, less the gap: never above its full bound
+    /// (`now`), and cheap. Most points lie so far from anything mapped
+    /// that this already tells the check to pass them by.
+    rough: Vec<f64>,
+    /// Each outline point's full bound there, less the gap, worked out
+    /// the first time a check needs it (`None` until then): the union of
+    /// four discs costs several square roots a point, and most steps
+    /// need it for a few points of the outline only.
+    now: Vec<Cell<Option<f64>>>,
 }
 
 impl BodyCheck {
@@ -143,7 +154,9 @@ impl BodyCheck {
             }
         }
         BodyCheck {
-            now: vec![0.0; outline.len()],
+            placed: vec![Vector2::zeros(); outline.len()],
+            rough: vec![0.0; outline.len()],
+            now: vec![Cell::new(None); outline.len()],
             outline,
             gap_m,
             reach_m: robot.body_radius_m(),
@@ -167,11 +180,7 @@ impl BodyCheck {
         let (mut n, mut best, mut best_k) = (0, f64::NEG_INFINITY, 0);
         for j in j0..=j0 + 1 {
             for i in i0..=i0 + 1 {
-                let clear = grid
-                    .interior_index_of([i, j])
-                    .map_or(MAX_REACH_M, |c| grid.clearance_mm(c) as f64 / 1000.0)
-                    .min(MAX_REACH_M);
-                let centre = Vector2::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h);
+                let (centre, clear) = Self::disc(grid, [i, j]);
                 let b = clear - (q - centre).norm();
                 if b > best {
                     best = b;
@@ -194,8 +203,31 @@ impl BodyCheck {
         out
     }
 
-    /// Takes the robot's pose for this step: each outline point's bound
-    /// there, for [`BodyCheck::margin`].
+    /// Cell `[i, j]`'s disc: its centre (odometry frame, m) and its
+    /// clearance (m, at most the map's reach; the reach beyond the window).
+    fn disc(grid: &Grid, [i, j]: [i64; 2]) -> (Vector2<f64>, f64) {
+        let h = grid.cell_m;
+        let clear = grid
+            .interior_index_of([i, j])
+            .map_or(MAX_REACH_M, |c| grid.clearance_mm(c) as f64 / 1000.0)
+            .min(MAX_REACH_M);
+        let centre = Vector2::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h);
+        (centre, clear)
+    }
+
+    /// A cheap lower bound of [`BodyCheck::bound`] at `q`: the depth of
+    /// `q` in its own cell's disc. That cell is one of the four whose
+    /// centres surround `q`, and `bound` is at least the best of their
+    /// depths, worked out the same way.
+    fn rough_bound(grid: &Grid, q: Vector2<f64>) -> f64 {
+        let h = grid.cell_m;
+        let (centre, clear) = Self::disc(grid, [floor_i64(q.x / h), floor_i64(q.y / h)]);
+        clear - (q - centre).norm()
+    }
+
+    /// Takes the robot's pose for this step: where each outline point is
+    /// there, and a cheap lower bound of its bound (the full bound is
+    /// worked out when a check needs it, [`BodyCheck::now`]).
     pub fn prepare(&mut self, grid: &Grid, pose: &Pose) {
         self.pose = *pose;
         self.near = Self::bound(grid, pose.position()) <= self.reach_m + MAX_SWEEP_M;
@@ -203,10 +235,22 @@ impl BodyCheck {
             return;
         }
         let (s, c) = pose.theta.sin_cos();
-        for (now, q) in self.now.iter_mut().zip(&self.outline) {
+        for (k, q) in self.outline.iter().enumerate() {
             let p = pose.position() + Vector2::new(c * q.x - s * q.y, s * q.x + c * q.y);
-            *now = Self::bound(grid, p) - self.gap_m;
+            self.placed[k] = p;
+            self.rough[k] = Self::rough_bound(grid, p) - self.gap_m;
+            self.now[k].set(None);
         }
+    }
+
+    /// Outline point `k`'s bound at the prepared pose, less the gap.
+    fn now(&self, grid: &Grid, k: usize) -> f64 {
+        if let Some(now) = self.now[k].get() {
+            return now;
+        }
+        let now = Self::bound(grid, self.placed[k]) - self.gap_m;
+        self.now[k].set(Some(now));
+        now
     }
 
     /// By how much `command` from the prepared pose keeps, over the
@@ -254,7 +298,13 @@ impl BodyCheck {
                 .pose
                 .compose(&arc(command, h * k as f64 / SAMPLES as f64));
             let (s, c) = moved.theta.sin_cos();
-            for (&now, q) in self.now.iter().zip(&self.outline) {
+            for (k, q) in self.outline.iter().enumerate() {
+                // Passed by when its bound is above `within`; the rough
+                // one, never above it, is enough to tell that for most.
+                if self.rough[k] > within {
+                    continue;
+                }
+                let now = self.now(grid, k);
                 if now > within {
                     continue;
                 }
@@ -364,6 +414,20 @@ mod tests {
                 assert!(b > truth - 0.02, "{q:?}: {b} vs {truth}");
             }
         }
+    }
+
+    #[test]
+    fn the_rough_bound_is_never_above_the_bound() {
+        // What lets the check pass a point by on its rough bound alone.
+        let grid = map_of(&wall(-0.085));
+        let mut below = 0;
+        for k in 0..2000 {
+            let q = Vector2::new(-0.25 + k as f64 * 0.00025, -0.2 + (k % 97) as f64 * 0.003);
+            let (rough, full) = (BodyCheck::rough_bound(&grid, q), BodyCheck::bound(&grid, q));
+            assert!(rough <= full, "{q:?}: {rough} > {full}");
+            below += (rough < full) as usize;
+        }
+        assert!(below > 0, "the union of discs does better somewhere");
     }
 
     #[test]
