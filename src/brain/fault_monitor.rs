@@ -183,6 +183,32 @@ struct Beam {
     /// and how many it has seen.
     above_floor_share: f64,
     quiet_readings: u64,
+    /// The farthest crossing a miss looks for ([`Beam::clear_reach`]),
+    /// with the sensor's floor and the noise estimate it was worked out
+    /// for.
+    clear_reach: Option<((f64, f64), Option<f64>)>,
+}
+
+impl Beam {
+    /// The farthest of the beam's crossings (m) whose reading, [`SLACK_M`]
+    /// further, sensor `i` would still read clearly above its floor;
+    /// `None` for none. It depends on the sensor's floor and the noise
+    /// estimate alone, which seldom change, so it is kept until they do
+    /// (it takes up to [`CROSSINGS`] + 1 readings to work out).
+    fn clear_reach(&mut self, floor: &ReadingFloor, i: usize) -> Option<f64> {
+        let key = (floor.floor(i), floor.noise_sd());
+        if let Some((kept_for, far)) = self.clear_reach {
+            if kept_for == key {
+                return far;
+            }
+        }
+        let far = (0..=CROSSINGS)
+            .take_while(|&k| floor.widths_above_floor(i, self.expected_beyond[k]) >= EXPECT_WIDTHS)
+            .last()
+            .map(|k| self.range_m * k as f64 / CROSSINGS as f64);
+        self.clear_reach = Some((key, far));
+        far
+    }
 }
 
 /// A surface seen: a segment in the odometry frame, and the step it was seen on.
@@ -245,6 +271,7 @@ impl FaultMonitor {
                 repeated: (u32::MAX, 0, setup.start, 0.0),
                 above_floor_share: 0.0,
                 quiet_readings: 0,
+                clear_reach: None,
             })
             .collect();
         let neighbours = super::guard::neighbouring_sensors(robot);
@@ -315,8 +342,10 @@ impl FaultMonitor {
         // Misses against what was seen before this step.
         for (i, (&r, beam)) in readings.iter().zip(self.beams.iter_mut()).enumerate() {
             let reads_nothing = self.floor.widths_above_floor(i, r) <= MISS_WIDTHS;
-            let missed =
-                reads_nothing && surface_in_beam(&self.surfaces, beam, &pose, &self.floor, i);
+            let missed = reads_nothing
+                && beam
+                    .clear_reach(&self.floor, i)
+                    .is_some_and(|far| surface_in_beam(&self.surfaces, beam, &pose, far));
             beam.misses = if missed { beam.misses + 1 } else { 0 };
             if beam.misses >= CONFIRM_STEPS && self.failure.is_none() {
                 self.failure = Some(Failure::SensorBlind { sensor: i });
@@ -442,27 +471,22 @@ fn range_spread_m(response: &SensorResponse, reading: u32, sd: f64) -> f64 {
     (shifted(sd) - shifted(-sd)).abs() / 2.0
 }
 
-/// Whether a remembered surface crosses `beam` (robot at `pose`) so near
-/// that sensor `i` should read it clearly.
-fn surface_in_beam(
-    surfaces: &VecDeque<Surface>,
-    beam: &Beam,
-    pose: &Pose,
-    floor: &ReadingFloor,
-    i: usize,
-) -> bool {
+/// Whether a remembered surface crosses `beam` (robot at `pose`) no
+/// farther than `far` along it (where its sensor should read it clearly).
+fn surface_in_beam(surfaces: &VecDeque<Surface>, beam: &Beam, pose: &Pose, far: f64) -> bool {
     let origin = pose.transform_point(beam.at);
     let heading = pose.theta + beam.heading_rad;
     let dir = Vector2::new(heading.cos(), heading.sin());
-    // The farthest crossing whose reading, SLACK_M further, is still clear.
-    let far = (0..=CROSSINGS)
-        .take_while(|&k| floor.widths_above_floor(i, beam.expected_beyond[k]) >= EXPECT_WIDTHS)
-        .last()
-        .map(|k| beam.range_m * k as f64 / CROSSINGS as f64);
-    let Some(far) = far else {
-        return false;
-    };
+    // Every surface is shorter than SURFACE_GAP_M, so one that crosses the
+    // beam within `far` has its first end within `far + SURFACE_GAP_M` of
+    // the beam's origin (a micrometre is added for rounding): most
+    // remembered surfaces lie farther, and are passed by on a squared
+    // distance instead of two divisions.
+    let within2 = (far + SURFACE_GAP_M + 1e-6).powi(2);
     surfaces.iter().any(|s| {
+        if (s.a - origin).norm_squared() > within2 {
+            return false;
+        }
         let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
         // Where the beam's line meets the surface's: first (most surfaces
         // are not in the beam's way, and this needs no square root).
