@@ -293,7 +293,11 @@ impl BodyCheck {
         // cannot come too near (the bound changes no faster than they move).
         let sweep = command.v_m_s.abs() * h + command.omega_rad_s.abs() * h * self.reach_m;
         let within = sweep + self.stop_m;
-        for k in 1..=SAMPLES {
+        // The farthest motion sample first: a command that falls short
+        // mostly does so at the end of its motion, and `keeps` stops at
+        // the first margin below zero (whether there is one, and the
+        // least, do not depend on the order).
+        for k in (1..=SAMPLES).rev() {
             let moved = self
                 .pose
                 .compose(&arc(command, h * k as f64 / SAMPLES as f64));
