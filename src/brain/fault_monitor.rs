@@ -616,6 +616,68 @@ mod tests {
     use crate::brain::{AnyRobot, BrainSetup, Status};
     use crate::hal::RobotDescription;
 
+    /// Whether a surface crosses the beam within `far`, tested on every
+    /// surface without passing any by first (what `surface_in_beam`
+    /// answered before it did).
+    fn crosses_plainly(surfaces: &VecDeque<Surface>, beam: &Beam, pose: &Pose, far: f64) -> bool {
+        let origin = pose.transform_point(beam.at);
+        let heading = pose.theta + beam.heading_rad;
+        let dir = Vector2::new(heading.cos(), heading.sin());
+        let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
+        surfaces.iter().any(|s| {
+            let u = s.b - s.a;
+            let denom = cross(dir, u);
+            let w = s.a - origin;
+            let t = cross(w, u) / denom;
+            let along = cross(w, dir) / denom;
+            let len = u.norm();
+            (0.0..=1.0).contains(&along)
+                && t > 0.0
+                && t <= far
+                && len >= 1e-9
+                && cross(dir, u / len).abs() >= GRAZING_RAD.sin()
+        })
+    }
+
+    #[test]
+    fn passing_far_surfaces_by_changes_no_answer() {
+        let robot = RobotDescription::khepera_iii();
+        let setup = BrainSetup {
+            robot: &robot,
+            start: Pose::default(),
+            goal: [1.0, 0.0],
+        };
+        let monitor = FaultMonitor::new(&setup, 1.0 / 60.0);
+        let mut rng = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut crossed, mut missed) = (0, 0);
+        for _ in 0..400 {
+            // Surfaces shorter than SURFACE_GAP_M round the robot, one at a time.
+            let a = Vector2::new(unit() * 0.6 - 0.3, unit() * 0.6 - 0.3);
+            let angle = unit() * std::f64::consts::TAU;
+            let b = a + Vector2::new(angle.cos(), angle.sin()) * (unit() * SURFACE_GAP_M * 0.999);
+            let surfaces = VecDeque::from([Surface { a, b, step: 0 }]);
+            let pose = Pose::new(unit() * 0.02, unit() * 0.02, unit() * 6.0 - 3.0);
+            for beam in &monitor.beams {
+                for far in [0.02, 0.08, beam.range_m] {
+                    let answer = surface_in_beam(&surfaces, beam, &pose, far);
+                    assert_eq!(answer, crosses_plainly(&surfaces, beam, &pose, far));
+                    crossed += answer as usize;
+                    missed += !answer as usize;
+                }
+            }
+        }
+        assert!(
+            crossed > 10 && missed > 10,
+            "{crossed} crossed, {missed} missed"
+        );
+    }
+
     /// A brain that drives straight ahead, reading everything each step.
     struct Ahead;
     impl Brain for Ahead {
