@@ -183,6 +183,32 @@ struct Beam {
     /// and how many it has seen.
     above_floor_share: f64,
     quiet_readings: u64,
+    /// The farthest crossing a miss looks for ([`Beam::clear_reach`]),
+    /// with the sensor's floor and the noise estimate it was worked out
+    /// for.
+    clear_reach: Option<((f64, f64), Option<f64>)>,
+}
+
+impl Beam {
+    /// The farthest of the beam's crossings (m) whose reading, [`SLACK_M`]
+    /// further, sensor `i` would still read clearly above its floor;
+    /// `None` for none. It depends on the sensor's floor and the noise
+    /// estimate alone, which seldom change, so it is kept until they do
+    /// (it takes up to [`CROSSINGS`] + 1 readings to work out).
+    fn clear_reach(&mut self, floor: &ReadingFloor, i: usize) -> Option<f64> {
+        let key = (floor.floor(i), floor.noise_sd());
+        if let Some((kept_for, far)) = self.clear_reach {
+            if kept_for == key {
+                return far;
+            }
+        }
+        let far = (0..=CROSSINGS)
+            .take_while(|&k| floor.widths_above_floor(i, self.expected_beyond[k]) >= EXPECT_WIDTHS)
+            .last()
+            .map(|k| self.range_m * k as f64 / CROSSINGS as f64);
+        self.clear_reach = Some((key, far));
+        far
+    }
 }
 
 /// A surface seen: a segment in the odometry frame, and the step it was seen on.
@@ -245,6 +271,7 @@ impl FaultMonitor {
                 repeated: (u32::MAX, 0, setup.start, 0.0),
                 above_floor_share: 0.0,
                 quiet_readings: 0,
+                clear_reach: None,
             })
             .collect();
         let neighbours = super::guard::neighbouring_sensors(robot);
@@ -315,8 +342,10 @@ impl FaultMonitor {
         // Misses against what was seen before this step.
         for (i, (&r, beam)) in readings.iter().zip(self.beams.iter_mut()).enumerate() {
             let reads_nothing = self.floor.widths_above_floor(i, r) <= MISS_WIDTHS;
-            let missed =
-                reads_nothing && surface_in_beam(&self.surfaces, beam, &pose, &self.floor, i);
+            let missed = reads_nothing
+                && beam
+                    .clear_reach(&self.floor, i)
+                    .is_some_and(|far| surface_in_beam(&self.surfaces, beam, &pose, far));
             beam.misses = if missed { beam.misses + 1 } else { 0 };
             if beam.misses >= CONFIRM_STEPS && self.failure.is_none() {
                 self.failure = Some(Failure::SensorBlind { sensor: i });
@@ -442,27 +471,22 @@ fn range_spread_m(response: &SensorResponse, reading: u32, sd: f64) -> f64 {
     (shifted(sd) - shifted(-sd)).abs() / 2.0
 }
 
-/// Whether a remembered surface crosses `beam` (robot at `pose`) so near
-/// that sensor `i` should read it clearly.
-fn surface_in_beam(
-    surfaces: &VecDeque<Surface>,
-    beam: &Beam,
-    pose: &Pose,
-    floor: &ReadingFloor,
-    i: usize,
-) -> bool {
+/// Whether a remembered surface crosses `beam` (robot at `pose`) no
+/// farther than `far` along it (where its sensor should read it clearly).
+fn surface_in_beam(surfaces: &VecDeque<Surface>, beam: &Beam, pose: &Pose, far: f64) -> bool {
     let origin = pose.transform_point(beam.at);
     let heading = pose.theta + beam.heading_rad;
     let dir = Vector2::new(heading.cos(), heading.sin());
-    // The farthest crossing whose reading, SLACK_M further, is still clear.
-    let far = (0..=CROSSINGS)
-        .take_while(|&k| floor.widths_above_floor(i, beam.expected_beyond[k]) >= EXPECT_WIDTHS)
-        .last()
-        .map(|k| beam.range_m * k as f64 / CROSSINGS as f64);
-    let Some(far) = far else {
-        return false;
-    };
+    // Every surface is shorter than SURFACE_GAP_M, so one that crosses the
+    // beam within `far` has its first end within `far + SURFACE_GAP_M` of
+    // the beam's origin (a micrometre is added for rounding): most
+    // remembered surfaces lie farther, and are passed by on a squared
+    // distance instead of two divisions.
+    let within2 = (far + SURFACE_GAP_M + 1e-6).powi(2);
     surfaces.iter().any(|s| {
+        if (s.a - origin).norm_squared() > within2 {
+            return false;
+        }
         let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
         // Where the beam's line meets the surface's: first (most surfaces
         // are not in the beam's way, and this needs no square root).
@@ -591,6 +615,68 @@ mod tests {
     use super::*;
     use crate::brain::{AnyRobot, BrainSetup, Status};
     use crate::hal::RobotDescription;
+
+    /// Whether a surface crosses the beam within `far`, tested on every
+    /// surface without passing any by first (what `surface_in_beam`
+    /// answered before it did).
+    fn crosses_plainly(surfaces: &VecDeque<Surface>, beam: &Beam, pose: &Pose, far: f64) -> bool {
+        let origin = pose.transform_point(beam.at);
+        let heading = pose.theta + beam.heading_rad;
+        let dir = Vector2::new(heading.cos(), heading.sin());
+        let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
+        surfaces.iter().any(|s| {
+            let u = s.b - s.a;
+            let denom = cross(dir, u);
+            let w = s.a - origin;
+            let t = cross(w, u) / denom;
+            let along = cross(w, dir) / denom;
+            let len = u.norm();
+            (0.0..=1.0).contains(&along)
+                && t > 0.0
+                && t <= far
+                && len >= 1e-9
+                && cross(dir, u / len).abs() >= GRAZING_RAD.sin()
+        })
+    }
+
+    #[test]
+    fn passing_far_surfaces_by_changes_no_answer() {
+        let robot = RobotDescription::khepera_iii();
+        let setup = BrainSetup {
+            robot: &robot,
+            start: Pose::default(),
+            goal: [1.0, 0.0],
+        };
+        let monitor = FaultMonitor::new(&setup, 1.0 / 60.0);
+        let mut rng = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut crossed, mut missed) = (0, 0);
+        for _ in 0..400 {
+            // Surfaces shorter than SURFACE_GAP_M round the robot, one at a time.
+            let a = Vector2::new(unit() * 0.6 - 0.3, unit() * 0.6 - 0.3);
+            let angle = unit() * std::f64::consts::TAU;
+            let b = a + Vector2::new(angle.cos(), angle.sin()) * (unit() * SURFACE_GAP_M * 0.999);
+            let surfaces = VecDeque::from([Surface { a, b, step: 0 }]);
+            let pose = Pose::new(unit() * 0.02, unit() * 0.02, unit() * 6.0 - 3.0);
+            for beam in &monitor.beams {
+                for far in [0.02, 0.08, beam.range_m] {
+                    let answer = surface_in_beam(&surfaces, beam, &pose, far);
+                    assert_eq!(answer, crosses_plainly(&surfaces, beam, &pose, far));
+                    crossed += answer as usize;
+                    missed += !answer as usize;
+                }
+            }
+        }
+        assert!(
+            crossed > 10 && missed > 10,
+            "{crossed} crossed, {missed} missed"
+        );
+    }
 
     /// A brain that drives straight ahead, reading everything each step.
     struct Ahead;
