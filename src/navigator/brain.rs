@@ -270,7 +270,14 @@ impl NavigatorBrain {
                 .with_echo(s.echo_weight),
             tight: CostTable::new(tight_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty),
             plan: Plan::default(),
-            follower: Follower::new(robot, s.kp, s.turn_in_place_rad, v_max, omega_max),
+            follower: Follower::new(
+                robot,
+                s.kp,
+                s.turn_in_place_rad,
+                s.full_speed_rad,
+                v_max,
+                omega_max,
+            ),
             guard: ClearanceGuard::new(
                 robot,
                 GuardSettings {

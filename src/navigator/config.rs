@@ -43,6 +43,8 @@ pub struct NavigatorSettings {
     pub kp: f64,
     /// Heading errors beyond this turn on the spot (rad).
     pub turn_in_place_rad: f64,
+    /// Heading errors below this drive at full speed (rad).
+    pub full_speed_rad: f64,
     /// A waypoint counts as reached this close (m).
     pub waypoint_radius_m: f64,
     /// Top speed in a tight passage, as a fraction of the top speed.
@@ -162,6 +164,10 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.turn_in_place_rad,
     },
     Param {
+        spec: spec("follow.full_speed_rad", FULL_SPEED_RAD, 0.0, 3.1, "rad", true, "Heading errors below this drive at full speed; from here the speed falls smoothly to zero at `follow.turn_in_place_rad` (0: it falls from zero error on). A heading error while driving is mostly the tail of a turn, which the turn rate takes out within a fraction of a second: slowing for it costs more time than the few millimetres off the segment it saves."),
+        field: |s| &mut s.full_speed_rad,
+    },
+    Param {
         spec: spec("follow.waypoint_radius_m", 0.02, 0.005, 0.2, "m", true, "A waypoint counts as reached this close (or once passed)."),
         field: |s| &mut s.waypoint_radius_m,
     },
@@ -247,6 +253,9 @@ const PARAMS: &[Param] = &[
     },
 ];
 
+/// The default of `follow.full_speed_rad` (rad).
+const FULL_SPEED_RAD: f64 = 0.0;
+
 /// The default of `sonar.echo_weight`.
 const ECHO_WEIGHT: f64 = 4.0;
 
@@ -287,6 +296,7 @@ impl NavigatorSettings {
             off_route_m: 0.0,
             kp: 0.0,
             turn_in_place_rad: 0.0,
+            full_speed_rad: 0.0,
             waypoint_radius_m: 0.0,
             squeeze_speed_fraction: 0.0,
             stuck_s: 0.0,

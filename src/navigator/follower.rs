@@ -1,8 +1,9 @@
 //! Driving to the next waypoint: a heading tracker that turns on the spot
 //! when the waypoint lies well off the nose, and otherwise drives on with
 //! a speed that falls smoothly to zero as the heading error grows to that
-//! limit; it never passes a waypoint where the route turns sharply (or
-//! ends) within one step.
+//! limit (from `follow.full_speed_rad` on, full below it); it never
+//! passes a waypoint where the route turns sharply (or ends) within one
+//! step.
 //!
 //! Turning on the spot at sharp corners keeps the robot on the taut
 //! route, whose inside corners are where the obstacles are; an arc would
@@ -20,6 +21,8 @@ pub(crate) struct Follower {
     pub kp: f64,
     /// Heading errors beyond this turn on the spot (rad).
     pub turn_in_place_rad: f64,
+    /// Heading errors below this drive at full speed (rad).
+    pub full_speed_rad: f64,
     /// Top forward speed (m/s).
     pub v_max: f64,
     /// Top turn rate (rad/s).
@@ -46,12 +49,14 @@ impl Follower {
         robot: &RobotDescription,
         kp: f64,
         turn_in_place_rad: f64,
+        full_speed_rad: f64,
         v_max: f64,
         omega_max: f64,
     ) -> Self {
         Follower {
             kp,
             turn_in_place_rad,
+            full_speed_rad: full_speed_rad.min(turn_in_place_rad),
             v_max,
             omega_max,
             wheel_radius_m: robot.wheel_radius_m,
@@ -64,7 +69,8 @@ impl Follower {
     /// (odometry frame); with `stop_there`, never farther than `target`
     /// within a step of `dt_s`; `careful` (in a tight passage): at most
     /// that speed (m/s), and lined up to within a quarter of the usual
-    /// heading error before driving on.
+    /// heading error before driving on (and slowing from zero error on,
+    /// whatever `full_speed_rad`).
     pub fn steer(
         &self,
         pose: &Pose,
@@ -86,15 +92,17 @@ impl Follower {
         let error = normalize_angle(to.y.atan2(to.x) - pose.theta);
         let heading = Vector2::new(error.cos(), error.sin());
         let omega = (self.kp * error).clamp(-self.omega_max, self.omega_max);
-        let (v_max, limit) = match careful {
-            Some(v) => (v.min(self.v_max), self.turn_in_place_rad / 4.0),
-            None => (self.v_max, self.turn_in_place_rad),
+        let (v_max, limit, full) = match careful {
+            Some(v) => (v.min(self.v_max), self.turn_in_place_rad / 4.0, 0.0),
+            None => (self.v_max, self.turn_in_place_rad, self.full_speed_rad),
         };
         let turning = error.abs() >= limit;
         let mut v = if turning {
             0.0
         } else {
-            v_max * (error / limit * core::f64::consts::FRAC_PI_2).cos()
+            // 0 up to `full`, 1 at `limit`.
+            let falloff = ((error.abs() - full) / (limit - full)).max(0.0);
+            v_max * (falloff * core::f64::consts::FRAC_PI_2).cos()
         };
         if stop_there {
             v = v.min(distance / dt_s);
@@ -130,7 +138,7 @@ mod tests {
 
     fn follower() -> Follower {
         let robot = RobotDescription::khepera_iii();
-        Follower::new(&robot, 4.0, 0.6, 0.3, 2.0)
+        Follower::new(&robot, 4.0, 0.6, 0.0, 0.3, 2.0)
     }
 
     #[test]
@@ -170,12 +178,35 @@ mod tests {
     }
 
     #[test]
+    fn below_the_full_speed_error_the_speed_is_full_and_falls_beyond_it() {
+        let robot = RobotDescription::khepera_iii();
+        let f = Follower::new(&robot, 4.0, 0.6, 0.3, 0.1, 2.0);
+        let speed = |y: f64| {
+            f.steer(&Pose::default(), Vector2::new(1.0, y), false, 0.05, None)
+                .command
+                .v_m_s
+        };
+        // atan(0.2) = 0.197 rad, atan(0.5) = 0.46 rad.
+        assert!((speed(0.2) - 0.1).abs() < 1e-12, "{}", speed(0.2));
+        assert!(0.0 < speed(0.5) && speed(0.5) < 0.1 - 1e-3);
+        let careful = f.steer(
+            &Pose::default(),
+            Vector2::new(1.0, 0.1),
+            false,
+            0.05,
+            Some(0.05),
+        );
+        assert!(careful.command.v_m_s < 0.05 - 1e-3, "a squeeze still slows");
+    }
+
+    #[test]
     fn the_faster_wheel_stays_within_the_motor_limit() {
         let robot = RobotDescription::khepera_iii();
         let f = Follower::new(
             &robot,
             4.0,
             0.6,
+            0.0,
             robot.max_speed_m_s,
             robot.max_turn_rate_rad_s,
         );
