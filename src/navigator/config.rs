@@ -164,7 +164,7 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.turn_in_place_rad,
     },
     Param {
-        spec: spec("follow.full_speed_rad", FULL_SPEED_RAD, 0.0, 3.1, "rad", true, "Heading errors below this drive at full speed; from here the speed falls smoothly to zero at `follow.turn_in_place_rad` (0: it falls from zero error on). A heading error while driving is mostly the tail of a turn, which the turn rate takes out within a fraction of a second: slowing for it costs more time than the few millimetres off the segment it saves."),
+        spec: spec("follow.full_speed_rad", FULL_SPEED_RAD, 0.0, 3.1, "rad", true, "Heading errors below this drive at full speed; from here the speed falls smoothly to zero at `follow.turn_in_place_rad` (0, the default: it falls from zero error on). Measured on seeds 0..1000: 0.3 with `follow.kp` 6 drives the Khepera IV 4.5% faster, but driving on at full speed while a turn's tail is taken out cuts unseen corners: neighbouring settings collide on 1 to 4 maps, and 7 under realistic noise."),
         field: |s| &mut s.full_speed_rad,
     },
     Param {
