@@ -106,6 +106,24 @@ pub(crate) const TRACER_COS: f64 = 0.1;
 /// sensor (m): far enough ahead to slow down from full speed.
 pub(crate) const TRACE_REACH_M: f64 = 0.06;
 
+/// A reading at its sensor's minimum range is carried into the beam of
+/// the neighbour looking more ahead when that neighbour's reading has not
+/// changed for this many steps the robot moved on (dead: reading nothing,
+/// or stuck at one reading; 1 s at 20 Hz)...
+pub(crate) const PRESSED_STEADY_STEPS: u32 = 20;
+/// ...and the saturated reading came down to the minimum range from at
+/// least this much further away (m) without backing off, its hits on
+/// successive steps at most [`SURFACE_GAP_M`] apart: a surface that
+/// closed in on the sensor's side while the neighbour saw none of it...
+pub(crate) const PRESSED_CLOSED_M: f64 = 0.04;
+/// ...(a reading that grows by no more than this, m, from one step to the
+/// next has not backed off).
+pub(crate) const PRESSED_SLACK_M: f64 = 0.003;
+
+/// The robot moved on a step when its odometry pose changed by this
+/// much (m, or rad).
+const MOVED_EPS: f64 = 1e-4;
+
 /// The sensors' neighbours and responses.
 #[derive(Debug, Clone)]
 pub(crate) struct GapGuard {
@@ -126,6 +144,20 @@ pub(crate) struct GapGuard {
     /// The beams that read something in the last [`SEEN_STEPS`]: the
     /// step, the sensor, where it looked from and what it hit (odometry frame).
     beams: VecDeque<(u32, usize, Vector2<f64>, Vector2<f64>)>,
+    /// Each sensor's minimum range (m).
+    min_ranges_m: Vec<f64>,
+    /// Each sensor's last reading and how many steps the robot moved on
+    /// while it stayed the same.
+    steady: Vec<(u32, u32)>,
+    /// Where each sensor's reading last changed to a hit (odometry frame):
+    /// for a sensor that went silent or stuck, its last true hit.
+    changed_hits: Vec<Option<Vector2<f64>>>,
+    /// For each sensor reading something, the distance (m) its reading has
+    /// come down from without backing off or jumping to another surface,
+    /// its last distance and its last hit (odometry frame).
+    approach: Vec<Option<(f64, f64, Vector2<f64>)>>,
+    /// The odometry pose on the step before.
+    last_pose: Option<Pose>,
 }
 
 impl GapGuard {
@@ -159,6 +191,15 @@ impl GapGuard {
             guessed: false,
             step: 0,
             beams: VecDeque::new(),
+            min_ranges_m: robot
+                .sensors
+                .iter()
+                .map(|s| crate::brain::guard::min_range_m(&s.response))
+                .collect(),
+            steady: vec![(u32::MAX, 0); robot.sensors.len()],
+            changed_hits: vec![None; robot.sensors.len()],
+            approach: vec![None; robot.sensors.len()],
+            last_pose: None,
         }
     }
 
@@ -259,6 +300,42 @@ impl GapGuard {
                 silent.saturating_add(1)
             };
         }
+        let moved = self.last_pose.is_some_and(|last| {
+            (pose.position() - last.position()).norm() > MOVED_EPS
+                || crate::geometry::normalize_angle(pose.theta - last.theta).abs() > MOVED_EPS
+        });
+        self.last_pose = Some(*pose);
+        for (k, steady) in self.steady.iter_mut().enumerate() {
+            let now = readings.get(k).copied().unwrap_or(0);
+            *steady = if steady.0 != now {
+                if perception.detections.get(k) == Some(&true) {
+                    self.changed_hits[k] =
+                        Some(pose.transform_point(perception.obstacle_points[k]));
+                }
+                (now, 0)
+            } else {
+                (now, steady.1.saturating_add(moved as u32))
+            };
+        }
+        for (k, approach) in self.approach.iter_mut().enumerate() {
+            if perception.detections.get(k) != Some(&true) {
+                *approach = None;
+                continue;
+            }
+            let d = perception.distances_m[k];
+            let hit = pose.transform_point(perception.obstacle_points[k]);
+            // Still coming in on one surface: no further than before (but
+            // for the slack), and a hit on the same surface as the last.
+            *approach = match *approach {
+                Some((from, last_m, last_hit))
+                    if d <= last_m + PRESSED_SLACK_M
+                        && (hit - last_hit).norm() <= SURFACE_GAP_M =>
+                {
+                    Some((from, d, hit))
+                }
+                _ => Some((d, d, hit)),
+            };
+        }
         while self
             .beams
             .front()
@@ -323,7 +400,60 @@ impl GapGuard {
                 }
             }
         }
+        for &(i, j) in self.pairs.iter().filter(|_| exact) {
+            if self.pressed_beside_dead(i, j, perception, pose) {
+                let reading = self.responses[j].reading(Some(perception.distances_m[i]));
+                if self.responses[j].distance(reading) < self.responses[j].distance(self.out[j]) {
+                    self.out[j] = reading;
+                    self.guessed = true;
+                }
+            }
+        }
         &self.out
+    }
+
+    /// Whether sensor `i` reads at its minimum range a surface that closed
+    /// in on it (by [`PRESSED_CLOSED_M`]) while its neighbour `j`, looking
+    /// more ahead, kept one reading ([`PRESSED_STEADY_STEPS`]).
+    ///
+    /// Pressed at its minimum range, a side sensor (75° on the Khepera
+    /// III) is taken by the clearance guard to touch a wall along the
+    /// body's side, which the robot may drive on beside. A surface that
+    /// converges with the body ahead of that sensor, between its beam and
+    /// the next, is what the neighbour ahead reads: when that neighbour is
+    /// dead (reads nothing, or is stuck at one reading), the robot drives
+    /// its flank into it (Khepera III random map 611 and held-out 1485
+    /// with `maps/noise/dropout_sensor2.toml`, 1485 with
+    /// `stuck_sensor2.toml`). So the neighbour is then taken to read what
+    /// the pressed sensor reads: driving on towards it is held back,
+    /// backing off or turning away is not. A live neighbour beside a
+    /// surface closing in reads it coming, its reading changing; one that
+    /// keeps one reading for a second while the robot moves and a surface
+    /// closes in beside it rarely is (the near rule above waits 3 s for a
+    /// silent one, which is too late here).
+    ///
+    /// A live neighbour beside the corner of a box the robot squeezes past
+    /// also reads nothing (Khepera III random maps 282 and 586 without
+    /// noise): but it read the box up to that corner, and its last hit is
+    /// where the pressed sensor now reads (1 to 2 cm away there; 11 cm
+    /// on maps 611 and 1485, where the neighbour died reading something
+    /// else). So a neighbour whose last hit lies within [`SURFACE_GAP_M`]
+    /// of the pressed reading saw the surface end.
+    fn pressed_beside_dead(
+        &self,
+        i: usize,
+        j: usize,
+        perception: &Perception,
+        pose: &Pose,
+    ) -> bool {
+        let saturated = perception.detections.get(i) == Some(&true)
+            && perception.distances_m[i] <= self.min_ranges_m[i] + 1e-9;
+        let closed_in =
+            self.approach[i].is_some_and(|(from, now, _)| from - now >= PRESSED_CLOSED_M);
+        let pressed_at = pose.transform_point(perception.obstacle_points[i]);
+        let saw_it_end =
+            self.changed_hits[j].is_some_and(|h| (h - pressed_at).norm() <= SURFACE_GAP_M);
+        saturated && closed_in && !saw_it_end && self.steady[j].1 >= PRESSED_STEADY_STEPS
     }
 
     /// Whether the last [`readings`](Self::readings) gave a silent sensor
@@ -484,5 +614,42 @@ mod tests {
         };
         assert!(given(false), "a wall running on into sensor 2's beam");
         assert!(!given(true), "sensor 1 read past where it would run");
+    }
+
+    /// Sensor 1 comes in on a surface from 8 cm to its minimum range as
+    /// the robot drives on, while sensor 2 reads nothing: sensor 2 is
+    /// taken to read it too when its last hit was elsewhere (it died
+    /// reading something else), not when its last hit was where sensor 1
+    /// now presses (it saw the surface end there: the corner of a box).
+    #[test]
+    fn a_reading_pressed_beside_a_dead_neighbour_is_carried_into_its_beam() {
+        let robot = RobotDescription::khepera_iii();
+        let given = |last_hit_m: f64| {
+            let mut gaps = GapGuard::new(&robot);
+            let (x0, x1, steps) = (0.062, 0.125, 25);
+            let mut first = [None; 9];
+            first[2] = Some(last_hit_m);
+            let (r, p) = seen_at(&first);
+            gaps.readings(&r, &p, &Pose::new(x0, 0.0, 0.0), true);
+            let mut last = (Vec::new(), false);
+            for k in 1..=steps {
+                let mut view = [None; 9];
+                view[1] = Some((0.08 - 0.003 * (k - 1) as f64).max(0.02));
+                let (r, p) = seen_at(&view);
+                let pose = Pose::new(x0 + (x1 - x0) * k as f64 / steps as f64, 0.0, 0.0);
+                last.0 = gaps.readings(&r, &p, &pose, true).to_vec();
+                last.1 = gaps.guessed();
+            }
+            last
+        };
+        let (died_elsewhere, guessed) = given(0.15);
+        let at = robot.sensors[2].response.distance(died_elsewhere[2]);
+        assert!(
+            guessed && at <= 0.02 + 1e-9,
+            "sensor 2 taken to read {at} m"
+        );
+        let (saw_it_end, guessed) = given(0.049);
+        assert!(!guessed);
+        assert_eq!(saw_it_end[2], robot.sensors[2].response.reading(None));
     }
 }
