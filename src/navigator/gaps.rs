@@ -35,6 +35,15 @@
 //! surface went on straight. A live neighbour reads such a surface
 //! itself; a surface that ends before the beam only slows the robot for
 //! the steps its edge is traced.
+//!
+//! Pressed at its minimum range, a side sensor is taken by the guard to
+//! touch a wall along the body's flank, which the robot may drive on
+//! beside; a surface converging ahead of it is what the neighbour ahead
+//! reads. So a reading that closed in to its minimum range beside a
+//! neighbour whose reading has not changed for [`PRESSED_STEADY_STEPS`]
+//! (dead or stuck) is carried into that neighbour's beam too, unless the
+//! neighbour's last hit was where the pressed sensor reads (it saw the
+//! surface end there): see `GapGuard::pressed_beside_dead`.
 
 use crate::controllers::Perception;
 use crate::geometry::Pose;
