@@ -52,6 +52,9 @@ pub(crate) struct CostTable {
     /// `hard_mm`. (An array of 256: indexed by a `u8`, never out of bounds.)
     steps: [Option<[u32; 2]>; 256],
     escape: [u32; 2],
+    /// `[straight, diagonal]`: the least any step costs (see
+    /// [`Planner::search`]'s neighbour loop).
+    least: [u32; 2],
     /// `[straight, diagonal]` extra cost of a cell of the greatest sonar
     /// evidence (255); it scales with the cell's evidence.
     echo: [u32; 2],
@@ -84,15 +87,26 @@ impl CostTable {
             }
         };
         let cost = |base: u32, p: f64| (base as f64 * (1.0 + p)).round() as u32;
+        let steps: [Option<[u32; 2]>; 256] = core::array::from_fn(|c| {
+            penalty(c as u8).map(|p| [cost(STRAIGHT, p), cost(DIAGONAL, p)])
+        });
+        let escape = [
+            cost(STRAIGHT, ESCAPE_PENALTY + soft_weight),
+            cost(DIAGONAL, ESCAPE_PENALTY + soft_weight),
+        ];
+        // (The echo's extra cost only adds to these.)
+        let least = |k: usize| {
+            steps
+                .iter()
+                .flatten()
+                .map(|c| c[k])
+                .fold(escape[k], u32::min)
+        };
         CostTable {
             hard_mm,
-            steps: core::array::from_fn(|c| {
-                penalty(c as u8).map(|p| [cost(STRAIGHT, p), cost(DIAGONAL, p)])
-            }),
-            escape: [
-                cost(STRAIGHT, ESCAPE_PENALTY + soft_weight),
-                cost(DIAGONAL, ESCAPE_PENALTY + soft_weight),
-            ],
+            steps,
+            escape,
+            least: [least(0), least(1)],
             echo: [0, 0],
         }
     }
@@ -404,18 +418,26 @@ impl Planner {
                     continue;
                 }
                 let j = (i as isize + offsets[d]) as usize;
+                let diagonal = (d >= 4) as usize;
+                // A neighbour this search reached already at no more than
+                // the least a step costs beyond this cell gains nothing
+                // from it, whatever its cell costs: most neighbours, inside
+                // the band a search spreads over, so their costs are not
+                // looked up. (The same test as below, decided early.)
+                let v = visits[j];
+                if visit::stamp(v) == gen && visit::g(v) <= g + costs.least[diagonal] {
+                    continue;
+                }
                 if avoid_blocked && flags[j] & BLOCKED != 0 {
                     continue;
                 }
                 let there = 255 - nearness[j]; // its clearance (mm)
-                let diagonal = (d >= 4) as usize;
                 let step = match costs.steps[there as usize] {
                     Some(c) => c[diagonal],
                     None if there >= here => costs.escape[diagonal],
                     None => continue,
                 } + ((costs.echo[diagonal] * echo[j] as u32) >> 8);
                 let ng = g.saturating_add(step).min(MAX_G);
-                let v = visits[j];
                 if visit::stamp(v) != gen || ng < visit::g(v) {
                     visits[j] = visit::new(gen, ng, false);
                     parent[j] = d as u8;
@@ -501,6 +523,27 @@ mod tests {
 
     fn table() -> CostTable {
         CostTable::new(90, 90, 150, 1.0, 4.0)
+    }
+
+    /// The search skips a neighbour reached already at no more than the
+    /// least step cost beyond the cell it expands: that least must be no
+    /// more than any step, the escape from inside the hard radius too, or
+    /// the search would miss cheaper routes.
+    #[test]
+    fn the_least_step_cost_is_no_more_than_any_step() {
+        for costs in [
+            table(),
+            CostTable::new(0, 0, 0, 0.0, 0.0),
+            CostTable::new(60, 90, 150, 2.0, 12.0),
+        ] {
+            for k in 0..2 {
+                let steps = costs.steps.iter().flatten().map(|c| c[k]);
+                let least = steps.chain([costs.escape[k]]).min().unwrap();
+                assert_eq!(costs.least[k], least);
+            }
+        }
+        // Free ground costs its step length: nothing is cheaper.
+        assert_eq!(table().least, [STRAIGHT, DIAGONAL]);
     }
 
     fn query(start: [f64; 2], goal: [f64; 2]) -> Query {
