@@ -316,8 +316,26 @@ impl BodyCheck {
                 // Nearer than the stop distance already, the bound's own
                 // unevenness (it falls and rises as a point crosses cells)
                 // is let pass: the guard watches what is sensed.
+                //
+                // Not so for the part of the body behind the axle when the
+                // command backs and turns: that part leads the motion, and
+                // an arc backwards swings it sideways, towards the side the
+                // robot turns its tail to, where the guard cannot be
+                // trusted to watch. Few beams look back, and an obstacle
+                // corner between two beams reads as a point abeam that the
+                // motion seems to pass, while the corner itself lies just
+                // behind it (Khepera IV random map 396, pressed against a
+                // corner, backed and turned into it). There the map's
+                // bound may not fall at all. (Backing straight stays as
+                // it was: it moves the flanks along what lies abeam, and
+                // holding it too made noisy Khepera IV runs stick where
+                // they had backed out: random maps 1, 102 and 508 with
+                // realistic noise.)
+                let leads_backing = command.v_m_s < 0.0 && command.omega_rad_s != 0.0 && q.x <= 0.0;
                 let need = if now >= self.stop_m {
                     self.stop_m
+                } else if leads_backing {
+                    now
                 } else {
                     now - JITTER_CELLS * grid.cell_m
                 };
@@ -355,6 +373,7 @@ impl BodyCheck {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hal::KHEPERA_IV_BODY_RADIUS_M;
 
     /// Points every centimetre along y = `y`, from x = -0.3 to 0.3.
     fn wall(y: f64) -> Vec<Vector2<f64>> {
@@ -522,6 +541,35 @@ mod tests {
             assert!(depth <= nearest + 1e-9, "{depth} > {nearest}");
             assert!(depth >= nearest - 2e-4, "{depth} < {nearest}");
         }
+    }
+
+    #[test]
+    fn backing_may_not_bring_the_rear_nearer_a_mapped_point_it_already_touches() {
+        // A Khepera IV whose body is within the stop distance of a mapped
+        // point behind its left flank (a corner between two beams): by the
+        // map's bound, backing and turning brings its rear nearer; the
+        // jitter let pass elsewhere would let it (random map 396 collided
+        // so). Driving on, away from the point, is let through.
+        let robot = RobotDescription::khepera_iv();
+        let r = KHEPERA_IV_BODY_RADIUS_M;
+        let bearing = 135f64.to_radians();
+        let corner = Vector2::new(bearing.cos(), bearing.sin()) * (r + 0.0005);
+        let grid = map_of(&[corner]);
+        let mut c = BodyCheck::new(&robot, 0.002);
+        c.prepare(&grid, &Pose::default());
+        let back = Command {
+            v_m_s: -0.06,
+            omega_rad_s: -0.7,
+        };
+        let on = Command {
+            v_m_s: 0.06,
+            omega_rad_s: 0.0,
+        };
+        assert!(
+            !c.keeps(&grid, back),
+            "backing into the corner is let through"
+        );
+        assert!(c.keeps(&grid, on), "driving away from it is held back");
     }
 
     #[test]

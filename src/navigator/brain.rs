@@ -5,7 +5,7 @@ use super::body::BodyCheck;
 use super::config::NavigatorSettings;
 use super::follower::Follower;
 use super::gaps::GapGuard;
-use super::grid::{Grid, BLOCKED, OCCUPIED, SEEN, VISITED};
+use super::grid::{Grid, BLOCKED, BLOCKED_AGAIN, OCCUPIED, SEEN, VISITED};
 use super::manoeuvre::Manoeuvre;
 use super::mapping::{Forgetting, Mapper, MAX_REACH_M};
 use super::path::Plan;
@@ -506,7 +506,9 @@ impl NavigatorBrain {
     }
 
     /// Marks blocked the disc just ahead of the robot at `here` on its way
-    /// to `target` (never the robot's own cell).
+    /// to `target` (never the robot's own cell); its cells already marked
+    /// so, blocked again (the route pulled taut keeps out of those: see
+    /// [`super::path`]).
     fn block_towards(&mut self, here: Vector2<f64>, target: Vector2<f64>) {
         self.blocks += 1;
         let to = target - here;
@@ -528,7 +530,8 @@ impl NavigatorBrain {
                     continue;
                 }
                 if let Some(i) = g.interior_index_of([x, y]) {
-                    g.mark(i, [x, y], BLOCKED);
+                    let again = g.flags[i] & BLOCKED != 0;
+                    g.mark(i, [x, y], if again { BLOCKED_AGAIN } else { BLOCKED });
                 }
             }
         }

@@ -5,7 +5,7 @@
 //! - flags: an obstacle point fell in it ([`OCCUPIED`]), a sensor beam
 //!   crossed it ([`SEEN`]), the robot's centre passed over it
 //!   ([`VISITED`]), the robot got stuck trying to get through it
-//!   ([`BLOCKED`]);
+//!   ([`BLOCKED`]), and did so again ([`BLOCKED_AGAIN`]);
 //! - its *nearness*: `255 - d`, `d` the distance in millimetres from the
 //!   cell's centre to the nearest obstacle point, when that is below
 //!   255 mm, else 0 (so a fresh, zeroed cell is "nothing near");
@@ -39,6 +39,10 @@ pub(crate) const VISITED: u8 = 4;
 /// The robot got stuck trying to get through here: routes avoid the cell
 /// (but the verdict that the goal is out of reach does not count it).
 pub(crate) const BLOCKED: u8 = 8;
+/// The robot got stuck here again, the cell already marked [`BLOCKED`]:
+/// the route pulled taut from the planner's keeps out of it too (see
+/// [`super::path`]).
+pub(crate) const BLOCKED_AGAIN: u8 = 16;
 
 /// `x.floor()` as an integer, without the library call a baseline x86-64
 /// build makes for `floor` (saturating far beyond any map).

@@ -7,8 +7,22 @@
 //! the obstacles: a shortcut from one cell of the chain to a later one is
 //! taken only if every cell it crosses is as clear as the chain between
 //! them, up to the preferred clearance.
+//!
+//! Nor does a shortcut cross a cell the robot got stuck in twice
+//! ([`BLOCKED_AGAIN`], see [`super::brain`]) that the chain it replaces
+//! keeps out of. The planner routes round a place marked blocked, but the
+//! straight line from the robot to a corner beyond it may run back
+//! through it: the robot got the same route, was held in the same place,
+//! marked it blocked again, and so on until the stall watch gave up
+//! (Khepera IV random maps 25 and 396 marked the same 14 cells some 68
+//! times over 30 s). A place marked blocked once may still be cut
+//! through: a robot held back once (by a noisy reading, or at an angle
+//! it will not come at again) often gets through on the next try, and
+//! keeping out of every such place at once closed the way on maps the
+//! robot had reached (with realistic noise, a net 7 of the Khepera IV's
+//! 1000 random maps fewer reached the goal).
 
-use super::grid::{walk_segment, Grid};
+use super::grid::{walk_segment, Grid, BLOCKED_AGAIN};
 use nalgebra::Vector2;
 
 /// The route being followed.
@@ -111,6 +125,12 @@ impl Plan {
                 .min(prefer_mm);
             // Nor through louder sonar echoes than the cells it replaces.
             let heard = echoes[i..=j].iter().copied().max().unwrap_or(0);
+            // Nor through a cell blocked again that the chain keeps out of
+            // (the chain's own may be: the robot's cell, when it stands in one).
+            let chain = &cells[i.min(last)..=j.min(last)];
+            if crosses_blocked_outside(grid, points[i], points[j], chain) {
+                return None;
+            }
             let crossed = segment_cells(grid, points[i], points[j]);
             (crossed.clearance_mm >= need && crossed.echo <= heard.max(QUIET_ECHO))
                 .then_some(crossed)
@@ -263,6 +283,19 @@ pub(crate) fn segment_cells(grid: &Grid, a: Vector2<f64>, b: Vector2<f64>) -> Cr
     crossed
 }
 
+/// Whether the segment from `a` to `b` crosses a cell marked blocked
+/// again ([`BLOCKED_AGAIN`]) that is not one of `chain` (grid indices).
+fn crosses_blocked_outside(grid: &Grid, a: Vector2<f64>, b: Vector2<f64>, chain: &[u32]) -> bool {
+    let mut crosses = false;
+    walk_segment(grid.cell_m, [a.x, a.y], [b.x, b.y], |c| {
+        crosses = grid
+            .interior_index_of(c)
+            .is_some_and(|i| grid.flags[i] & BLOCKED_AGAIN != 0 && !chain.contains(&(i as u32)));
+        !crosses
+    });
+    crosses
+}
+
 /// The greatest sonar evidence of the cells the segment from `a` to `b`
 /// crosses; cells beyond the window count as quiet.
 pub(crate) fn segment_echo(grid: &Grid, a: Vector2<f64>, b: Vector2<f64>) -> u8 {
@@ -289,6 +322,7 @@ pub(crate) fn distance_to_segment(a: Vector2<f64>, b: Vector2<f64>, p: Vector2<f
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::navigator::grid::BLOCKED;
     use crate::navigator::planner::{CostTable, Planner, Query};
 
     fn grid_with(points: &[[f64; 2]]) -> Grid {
@@ -350,6 +384,48 @@ mod tests {
         assert!(!plan.blocked_by(at, Vector2::new(0.52, 0.0), 0.09));
         let middle = (plan.waypoints[1] + plan.waypoints[2]) / 2.0;
         assert!(plan.blocked_by(at, middle + Vector2::new(0.0, 0.05), 0.09));
+    }
+
+    #[test]
+    fn shortcuts_keep_out_of_the_places_marked_blocked() {
+        // A place on open ground marked blocked, as a robot stuck there
+        // marks it: the planner's chain goes round it, and the route
+        // pulled taut from it may cut through it; once the robot got
+        // stuck there again, not (cutting back through it sent a robot
+        // into the same place again and again: Khepera IV random map 25).
+        let mut grid = grid_with(&[]);
+        let (centre, r) = ([0.5, 0.0], 0.05);
+        let mut marked = 0;
+        for i in 0..grid.flags.len() {
+            let c = grid.cell_at(i);
+            let m = grid.centre_of(c);
+            if (m[0] - centre[0]).hypot(m[1] - centre[1]) <= r {
+                marked += grid.mark(i, c, BLOCKED) as usize;
+            }
+        }
+        assert!(marked > 0);
+        let plan = planned(&mut grid, [0.0, 0.0], [1.0, 0.0]);
+        assert_eq!(
+            plan.waypoints.len(),
+            2,
+            "not cut through: {:?}",
+            plan.waypoints
+        );
+        // Blocked again: the route keeps round it too (it may pass a
+        // blocked cell's corner, as the chain's diagonal steps do).
+        for i in 0..grid.flags.len() {
+            if grid.flags[i] & BLOCKED != 0 {
+                grid.mark(i, grid.cell_at(i), BLOCKED_AGAIN);
+            }
+        }
+        let plan = planned(&mut grid, [0.0, 0.0], [1.0, 0.0]);
+        for w in plan.waypoints.windows(2) {
+            let d = distance_to_segment(w[0], w[1], Vector2::from(centre));
+            assert!(
+                d > r - grid.cell_m,
+                "{w:?} passes {d} m from the place's centre"
+            );
+        }
     }
 
     #[test]
