@@ -506,9 +506,10 @@ impl NavigatorBrain {
     }
 
     /// Marks blocked the disc just ahead of the robot at `here` on its way
-    /// to `target` (never the robot's own cell); its cells already marked
-    /// so, blocked again (the route pulled taut keeps out of those: see
-    /// [`super::path`]).
+    /// to `target` (never the robot's own cell). When every cell of it is
+    /// marked so already, the robot got stuck in the same place again: its
+    /// cells are marked blocked again, and the route pulled taut keeps out
+    /// of them (see [`super::path`]).
     fn block_towards(&mut self, here: Vector2<f64>, target: Vector2<f64>) {
         self.blocks += 1;
         let to = target - here;
@@ -523,6 +524,7 @@ impl NavigatorBrain {
         let own = g.cell_of([here.x, here.y]);
         let lo = g.cell_of([centre.x - r, centre.y - r]);
         let hi = g.cell_of([centre.x + r, centre.y + r]);
+        let mut disc = Vec::new();
         for y in lo[1]..=hi[1] {
             for x in lo[0]..=hi[0] {
                 let c = g.centre_of([x, y]);
@@ -530,10 +532,13 @@ impl NavigatorBrain {
                     continue;
                 }
                 if let Some(i) = g.interior_index_of([x, y]) {
-                    let again = g.flags[i] & BLOCKED != 0;
-                    g.mark(i, [x, y], if again { BLOCKED_AGAIN } else { BLOCKED });
+                    disc.push((i, [x, y]));
                 }
             }
+        }
+        let again = disc.iter().all(|&(i, _)| g.flags[i] & BLOCKED != 0);
+        for (i, c) in disc {
+            g.mark(i, c, if again { BLOCKED_AGAIN } else { BLOCKED });
         }
     }
 

@@ -39,9 +39,10 @@ pub(crate) const VISITED: u8 = 4;
 /// The robot got stuck trying to get through here: routes avoid the cell
 /// (but the verdict that the goal is out of reach does not count it).
 pub(crate) const BLOCKED: u8 = 8;
-/// The robot got stuck here again, the cell already marked [`BLOCKED`]:
-/// the route pulled taut from the planner's keeps out of it too (see
-/// [`super::path`]).
+/// The robot got stuck here again: the whole place it marks blocked when
+/// stuck was marked so already. The route pulled taut from the planner's
+/// keeps out of the cell too (see [`super::path`]). Not a progress event
+/// for the stall watch (see [`super::termination`]).
 pub(crate) const BLOCKED_AGAIN: u8 = 16;
 
 /// `x.floor()` as an integer, without the library call a baseline x86-64

@@ -8,19 +8,19 @@
 //! taken only if every cell it crosses is as clear as the chain between
 //! them, up to the preferred clearance.
 //!
-//! Nor does a shortcut cross a cell the robot got stuck in twice
-//! ([`BLOCKED_AGAIN`], see [`super::brain`]) that the chain it replaces
-//! keeps out of. The planner routes round a place marked blocked, but the
-//! straight line from the robot to a corner beyond it may run back
-//! through it: the robot got the same route, was held in the same place,
-//! marked it blocked again, and so on until the stall watch gave up
-//! (Khepera IV random maps 25 and 396 marked the same 14 cells some 68
-//! times over 30 s). A place marked blocked once may still be cut
-//! through: a robot held back once (by a noisy reading, or at an angle
-//! it will not come at again) often gets through on the next try, and
-//! keeping out of every such place at once closed the way on maps the
-//! robot had reached (with realistic noise, a net 7 of the Khepera IV's
-//! 1000 random maps fewer reached the goal).
+//! Nor does a shortcut cross a cell of a place the robot got stuck in
+//! again ([`BLOCKED_AGAIN`], see [`super::brain`]) that the chain it
+//! replaces keeps out of. The planner routes round a place marked
+//! blocked, but the straight line from the robot to a corner beyond it
+//! may run back through it: the robot got the same route, was held in
+//! the same place, marked it blocked again, and so on until the stall
+//! watch gave up (Khepera IV random maps 25 and 396 marked the same 14
+//! cells some 68 times over 30 s). A place marked blocked once may still
+//! be cut through: a robot held back once (by a noisy reading, or at an
+//! angle it will not come at again) often gets through on the next try,
+//! and keeping out of every such place closed the way on maps the robot
+//! had reached (Khepera IV random map 507; with realistic noise a net 7
+//! of its 1000 random maps fewer reached the goal).
 
 use super::grid::{walk_segment, Grid, BLOCKED_AGAIN};
 use nalgebra::Vector2;

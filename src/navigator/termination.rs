@@ -33,7 +33,8 @@
 //! 4. **Stalled** ([`GiveUp::Stalled`]): for `stall_s` seconds nothing has
 //!    progressed: the robot got no nearer the goal than ever before (by
 //!    1 cm), mapped no new obstacle cell, marked nothing blocked and saw no
-//!    new cell.
+//!    new cell. (Marking a place blocked again, its cells all blocked
+//!    already, is no progress.)
 //!
 //! **Every run ends.** Total driving is at most `cap` (3), and the map
 //! window moves only after the robot has driven an eighth of its side,
