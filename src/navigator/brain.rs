@@ -811,6 +811,9 @@ impl Brain for NavigatorBrain {
         // that makes progress for a while, the way ahead is blocked.
         self.guard_readings.clear();
         if self.settings.fault_monitor >= 0.5 {
+            if self.ranged {
+                self.gaps.heard(&self.ranges_m, &pose);
+            }
             self.guard_readings.extend_from_slice(self.gaps.readings(
                 &self.readings,
                 &self.perception,

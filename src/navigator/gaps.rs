@@ -44,6 +44,24 @@
 //! (dead or stuck) is carried into that neighbour's beam too, unless the
 //! neighbour's last hit was where the pressed sensor reads (it saw the
 //! surface end there): see `GapGuard::pressed_beside_dead`.
+//!
+//! A robot with rangers (the Khepera IV's sonar, 0.25-2 m) hears what
+//! lies ahead before its infrared sensors (0.2 m) could see it, but its
+//! map keeps the echoes as soft evidence only (see [`super::sonar`]): with
+//! the infrared sensor looking straight ahead dead, nothing hard stops the
+//! robot driving into a wall the front ranger heard coming (Khepera IV
+//! random maps 4, 26, 107 with sensor 3 dropped out 5 s in). A ranger
+//! reads its minimum range for anything that near or nearer, somewhere in
+//! its cone; for a ranger whose cone lies, out to that range, within the
+//! band the body sweeps driving straight on (the Khepera IV's front one:
+//! 6.5 cm either side of its axis at 0.25 m, the body 7 cm), that is
+//! something the body will touch within that range if it drives straight
+//! on. So while it reads its minimum range, what it hears lies at most
+//! that far along its axis less the way the robot drove straight on
+//! since (see [`GapGuard::heard`]); within the infrared range, the sensor
+//! looking the ranger's way is taken to read it there if its reading has
+//! not changed for [`PRESSED_STEADY_STEPS`]. Healthy, that sensor mostly
+//! reads the surface itself by then.
 
 use crate::controllers::Perception;
 use crate::geometry::Pose;
@@ -129,6 +147,19 @@ pub(crate) const PRESSED_CLOSED_M: f64 = 0.04;
 /// next has not backed off).
 pub(crate) const PRESSED_SLACK_M: f64 = 0.003;
 
+/// What a ranger at its minimum range hears is carried on as the robot
+/// drives only while it has turned at most this far (rad) since: turned
+/// further, the echo may be another object in the cone, at most the
+/// minimum range away again.
+pub(crate) const ECHO_TURN_RAD: f64 = 0.1;
+
+/// ...and taken to lie this much (m) nearer than that: a surface askew to
+/// the robot's way meets the body's shoulder before it comes to the
+/// ranger at the front (by 2 cm for a surface at 45° on the Khepera IV,
+/// `R (1 - cos 45°)`; random map 4 with the front sensor dropped out, where
+/// the robot crept up to a wall it took to be 1 cm off and touched it).
+pub(crate) const ECHO_SHOULDER_M: f64 = 0.02;
+
 /// The robot moved on a step when its odometry pose changed by this
 /// much (m, or rad).
 const MOVED_EPS: f64 = 1e-4;
@@ -167,6 +198,16 @@ pub(crate) struct GapGuard {
     approach: Vec<Option<(f64, f64, Vector2<f64>)>>,
     /// The odometry pose on the step before.
     last_pose: Option<Pose>,
+    /// The rangers whose cones lie, out to their minimum range, in the
+    /// band the body sweeps driving straight on, each with its minimum
+    /// range (m) and the infrared sensor looking its way.
+    front_rangers: Vec<(usize, f64, usize)>,
+    /// For each of those, while it reads its minimum range: how far (m)
+    /// along its axis at most what it hears lies, and the odometry heading
+    /// (rad) that was worked out for.
+    heard_within: Vec<Option<(f64, f64)>>,
+    /// The odometry pose at the last [`heard`](Self::heard).
+    heard_pose: Option<Pose>,
 }
 
 impl GapGuard {
@@ -209,6 +250,36 @@ impl GapGuard {
             changed_hits: vec![None; robot.sensors.len()],
             approach: vec![None; robot.sensors.len()],
             last_pose: None,
+            front_rangers: front_rangers(robot),
+            heard_within: vec![None; robot.rangers.len()],
+            heard_pose: None,
+        }
+    }
+
+    /// Takes in this step's sonar `ranges_m` (one per ranger), the robot at
+    /// `pose` by its odometry: for each front ranger reading its minimum
+    /// range, how far along its axis at most what it hears lies. That is
+    /// the minimum range when it comes to read it (or has turned by
+    /// [`ECHO_TURN_RAD`] since), less the way the robot drove straight on
+    /// since (backing off gives it back, up to the minimum range).
+    pub fn heard(&mut self, ranges_m: &[f64], pose: &Pose) {
+        let forward = self.heard_pose.map_or(0.0, |last| {
+            let (s, c) = last.theta.sin_cos();
+            (pose.x - last.x) * c + (pose.y - last.y) * s
+        });
+        self.heard_pose = Some(*pose);
+        for &(r, min_m, _) in &self.front_rangers {
+            let at_min = ranges_m.get(r).is_some_and(|&d| d <= min_m + 1e-9);
+            self.heard_within[r] = match self.heard_within[r] {
+                _ if !at_min => None,
+                Some((within, theta))
+                    if crate::geometry::normalize_angle(pose.theta - theta).abs()
+                        <= ECHO_TURN_RAD =>
+                {
+                    Some(((within - forward).clamp(0.0, min_m), theta))
+                }
+                _ => Some((min_m, pose.theta)),
+            };
         }
     }
 
@@ -409,6 +480,30 @@ impl GapGuard {
                 }
             }
         }
+        for &(r, _, j) in &self.front_rangers {
+            let Some((within, _)) = self.heard_within[r] else {
+                continue;
+            };
+            // Beside a surface a neighbour reads (the wall of a passage the
+            // robot squeezes along, entering the cone at its edge), what the
+            // ranger hears may be that surface, which the body passes
+            // (Khepera IV random map 684 without noise: a collision later on
+            // where the robot had been held back in a squeeze).
+            let neighbour_reads = self.pairs.iter().any(|&(a, b)| {
+                (a == j && perception.detections.get(b) == Some(&true))
+                    || (b == j && perception.detections.get(a) == Some(&true))
+            });
+            if neighbour_reads {
+                continue;
+            }
+            let reading = self.responses[j].reading(Some((within - ECHO_SHOULDER_M).max(0.0)));
+            if self.steady[j].1 >= PRESSED_STEADY_STEPS
+                && self.responses[j].distance(reading) < self.responses[j].distance(self.out[j])
+            {
+                self.out[j] = reading;
+                self.guessed = true;
+            }
+        }
         for &(i, j) in self.pairs.iter().filter(|_| exact) {
             if self.pressed_beside_dead(i, j, perception, pose) {
                 let reading = self.responses[j].reading(Some(perception.distances_m[i]));
@@ -471,6 +566,36 @@ impl GapGuard {
     pub fn guessed(&self) -> bool {
         self.guessed
     }
+}
+
+/// `robot`'s rangers whose cones lie, out to their minimum range, within
+/// the band its body sweeps driving straight on (and ahead of it), each
+/// with its minimum range and the infrared sensor looking nearest its
+/// axis, within its cone: what such a ranger hears at its minimum range,
+/// the body touches driving straight on.
+fn front_rangers(robot: &RobotDescription) -> Vec<(usize, f64, usize)> {
+    let half_band = robot.body.iter().map(|p| p[1].abs()).fold(0.0, f64::max);
+    robot
+        .rangers
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| {
+            [-1.0, 1.0].iter().all(|side| {
+                let edge = r.heading_rad + side * r.beam_width_rad / 2.0;
+                edge.cos() > 0.0 && (r.y_m + r.min_range_m * edge.sin()).abs() <= half_band
+            })
+        })
+        .filter_map(|(k, r)| {
+            let off = |i: &usize| {
+                crate::geometry::normalize_angle(robot.sensors[*i].heading_rad - r.heading_rad)
+                    .abs()
+            };
+            (0..robot.sensors.len())
+                .filter(|i| off(i) <= r.beam_width_rad / 2.0)
+                .min_by(|a, b| off(a).total_cmp(&off(b)))
+                .map(|i| (k, r.min_range_m, i))
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -660,5 +785,62 @@ mod tests {
         let (saw_it_end, guessed) = given(0.049);
         assert!(!guessed);
         assert_eq!(saw_it_end[2], robot.sensors[2].response.reading(None));
+    }
+
+    /// Khepera IV readings with `distances_m` (8 sensors).
+    fn k4_seeing(distances_m: &[Option<f64>]) -> (Vec<u32>, Perception) {
+        let robot = RobotDescription::khepera_iv();
+        let readings = distances_m
+            .iter()
+            .zip(&robot.sensors)
+            .map(|(d, s)| s.response.reading(*d))
+            .collect();
+        let perception = Perception {
+            distances_m: distances_m.iter().map(|d| d.unwrap_or(0.2)).collect(),
+            detections: distances_m.iter().map(Option::is_some).collect(),
+            obstacle_points: vec![Vector2::zeros(); distances_m.len()],
+        };
+        (readings, perception)
+    }
+
+    #[test]
+    fn an_echo_at_the_front_rangers_minimum_range_is_carried_into_a_dead_front_beam() {
+        let robot = RobotDescription::khepera_iv();
+        // Only the front ranger's cone lies in the body's band out to 0.25 m.
+        assert_eq!(front_rangers(&robot), vec![(2, 0.25, 3)]);
+        let run = |side: Option<f64>, turn: f64| {
+            let mut gaps = GapGuard::new(&robot);
+            let mut view = [None; 8];
+            view[2] = side;
+            let (readings, perception) = k4_seeing(&view);
+            let mut ranges = [f64::INFINITY, f64::INFINITY, 0.25, 1.0, f64::INFINITY];
+            let mut out = Vec::new();
+            // Driving straight on 1 cm a step for 25 steps, the front
+            // ranger at its minimum range from the start, sensor 3 silent.
+            for k in 0..25 {
+                let pose = Pose::new(0.01 * k as f64, 0.0, turn * k as f64);
+                if k == 0 {
+                    ranges[2] = 0.4;
+                } else {
+                    ranges[2] = 0.25;
+                }
+                gaps.heard(&ranges, &pose);
+                out = gaps.readings(&readings, &perception, &pose, true).to_vec();
+            }
+            (readings[3], out[3], gaps.guessed())
+        };
+        // 24 cm on, what it heard lies at most 1 cm ahead (less the shoulder).
+        let (silent, guarded, guessed) = run(None, 0.0);
+        assert!(guessed);
+        assert_eq!(guarded, robot.sensors[3].response.reading(Some(0.0)));
+        assert_ne!(guarded, silent);
+        // Not beside a surface sensor 2 reads, nor turning as it goes.
+        let (silent, guarded, guessed) = run(Some(0.1), 0.0);
+        assert!(!guessed);
+        assert_eq!(guarded, silent);
+        // Turned by 0.1 rad every 5 steps: carried at most 6 cm from 0.25 m.
+        let (_, guarded, _) = run(None, 0.02);
+        let d = robot.sensors[3].response.distance(guarded);
+        assert!(d >= 0.25 - 0.06 - ECHO_SHOULDER_M - 1e-3, "{d}");
     }
 }
