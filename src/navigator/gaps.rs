@@ -484,15 +484,24 @@ impl GapGuard {
             let Some((within, _)) = self.heard_within[r] else {
                 continue;
             };
-            // Beside a surface a neighbour reads (the wall of a passage the
-            // robot squeezes along, entering the cone at its edge), what the
-            // ranger hears may be that surface, which the body passes
+            // Between surfaces both neighbours read (the walls of a passage
+            // the robot squeezes along, entering the cone at its edges), what
+            // the ranger hears may be those walls, which the body passes
             // (Khepera IV random map 684 without noise: a collision later on
-            // where the robot had been held back in a squeeze).
-            let neighbour_reads = self.pairs.iter().any(|&(a, b)| {
-                (a == j && perception.detections.get(b) == Some(&true))
-                    || (b == j && perception.detections.get(a) == Some(&true))
-            });
+            // where the robot had been held back in a squeeze). Beside one
+            // surface only, it is mostly a wall the robot drives into at an
+            // angle, its near end in a neighbour's beam (9 of the 12 maps
+            // left colliding with sensor 3 dropped out when any neighbour
+            // reading stopped the rule; 5 of those 12 when both had to).
+            let neighbour_reads = self
+                .pairs
+                .iter()
+                .filter(|&&(a, b)| {
+                    (a == j && perception.detections.get(b) == Some(&true))
+                        || (b == j && perception.detections.get(a) == Some(&true))
+                })
+                .count()
+                >= 2;
             if neighbour_reads {
                 continue;
             }
@@ -812,6 +821,7 @@ mod tests {
             let mut gaps = GapGuard::new(&robot);
             let mut view = [None; 8];
             view[2] = side;
+            view[4] = side;
             let (readings, perception) = k4_seeing(&view);
             let mut ranges = [f64::INFINITY, f64::INFINITY, 0.25, 1.0, f64::INFINITY];
             let mut out = Vec::new();
@@ -834,7 +844,7 @@ mod tests {
         assert!(guessed);
         assert_eq!(guarded, robot.sensors[3].response.reading(Some(0.0)));
         assert_ne!(guarded, silent);
-        // Not beside a surface sensor 2 reads, nor turning as it goes.
+        // Not between surfaces sensors 2 and 4 read, nor turning as it goes.
         let (silent, guarded, guessed) = run(Some(0.1), 0.0);
         assert!(!guessed);
         assert_eq!(guarded, silent);
