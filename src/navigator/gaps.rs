@@ -61,7 +61,10 @@
 //! since (see [`GapGuard::heard`]); within the infrared range, the sensor
 //! looking the ranger's way is taken to read it there if its reading has
 //! not changed for [`PRESSED_STEADY_STEPS`]. Healthy, that sensor mostly
-//! reads the surface itself by then.
+//! reads the surface itself by then. As the tracing rules, only from
+//! `exact` readings: under the Khepera IV's `realistic` noise it cost 2
+//! goals of 900 and made a fault (maps 371, 657, 704), with no collision
+//! to prevent.
 
 use crate::controllers::Perception;
 use crate::geometry::Pose;
@@ -480,7 +483,7 @@ impl GapGuard {
                 }
             }
         }
-        for &(r, _, j) in &self.front_rangers {
+        for &(r, _, j) in self.front_rangers.iter().filter(|_| exact) {
             let Some((within, _)) = self.heard_within[r] else {
                 continue;
             };
