@@ -617,7 +617,20 @@ mod tests {
 
     /// Khepera III: sensor 1 looks at 75°, sensor 2 at 42°.
     fn seeing(distances_m: &[Option<f64>]) -> (Vec<u32>, Perception) {
-        let robot = RobotDescription::khepera_iii();
+        robot_seeing(&RobotDescription::khepera_iii(), distances_m)
+    }
+
+    /// Khepera IV readings with `distances_m` (8 sensors).
+    fn k4_seeing(distances_m: &[Option<f64>]) -> (Vec<u32>, Perception) {
+        robot_seeing(&RobotDescription::khepera_iv(), distances_m)
+    }
+
+    /// `robot`'s readings and perception with `distances_m`, one per
+    /// sensor (`None`: nothing in range).
+    fn robot_seeing(
+        robot: &RobotDescription,
+        distances_m: &[Option<f64>],
+    ) -> (Vec<u32>, Perception) {
         let readings = distances_m
             .iter()
             .zip(&robot.sensors)
@@ -797,22 +810,6 @@ mod tests {
         let (saw_it_end, guessed) = given(0.049);
         assert!(!guessed);
         assert_eq!(saw_it_end[2], robot.sensors[2].response.reading(None));
-    }
-
-    /// Khepera IV readings with `distances_m` (8 sensors).
-    fn k4_seeing(distances_m: &[Option<f64>]) -> (Vec<u32>, Perception) {
-        let robot = RobotDescription::khepera_iv();
-        let readings = distances_m
-            .iter()
-            .zip(&robot.sensors)
-            .map(|(d, s)| s.response.reading(*d))
-            .collect();
-        let perception = Perception {
-            distances_m: distances_m.iter().map(|d| d.unwrap_or(0.2)).collect(),
-            detections: distances_m.iter().map(Option::is_some).collect(),
-            obstacle_points: vec![Vector2::zeros(); distances_m.len()],
-        };
-        (readings, perception)
     }
 
     #[test]
