@@ -474,12 +474,7 @@ impl GapGuard {
                     continue;
                 }
                 if let Some(t) = self.traced_into(i, hit, pose, j) {
-                    let reading = self.responses[j].reading(Some(t));
-                    if self.responses[j].distance(reading) < self.responses[j].distance(self.out[j])
-                    {
-                        self.out[j] = reading;
-                        self.guessed = true;
-                    }
+                    self.guessed |= carry(&mut self.out[j], &self.responses[j], t);
                 }
             }
         }
@@ -508,21 +503,15 @@ impl GapGuard {
             if neighbour_reads {
                 continue;
             }
-            let reading = self.responses[j].reading(Some((within - ECHO_SHOULDER_M).max(0.0)));
-            if self.steady[j].1 >= PRESSED_STEADY_STEPS
-                && self.responses[j].distance(reading) < self.responses[j].distance(self.out[j])
-            {
-                self.out[j] = reading;
-                self.guessed = true;
+            if self.steady[j].1 >= PRESSED_STEADY_STEPS {
+                let d = (within - ECHO_SHOULDER_M).max(0.0);
+                self.guessed |= carry(&mut self.out[j], &self.responses[j], d);
             }
         }
         for &(i, j) in self.pairs.iter().filter(|_| exact) {
             if self.pressed_beside_dead(i, j, perception, pose) {
-                let reading = self.responses[j].reading(Some(perception.distances_m[i]));
-                if self.responses[j].distance(reading) < self.responses[j].distance(self.out[j]) {
-                    self.out[j] = reading;
-                    self.guessed = true;
-                }
+                let d = perception.distances_m[i];
+                self.guessed |= carry(&mut self.out[j], &self.responses[j], d);
             }
         }
         &self.out
@@ -578,6 +567,18 @@ impl GapGuard {
     pub fn guessed(&self) -> bool {
         self.guessed
     }
+}
+
+/// Gives a sensor with `response`, reading `out`, the reading of a
+/// surface `distance_m` along its beam if that is nearer than what it
+/// reads: whether it did.
+fn carry(out: &mut u32, response: &SensorResponse, distance_m: f64) -> bool {
+    let reading = response.reading(Some(distance_m));
+    let nearer = response.distance(reading) < response.distance(*out);
+    if nearer {
+        *out = reading;
+    }
+    nearer
 }
 
 /// `robot`'s rangers whose cones lie, out to their minimum range, within

@@ -65,10 +65,10 @@
 //! fraction of the sensor's reading span), so it is careful from its first
 //! step; it never sees the noise model's drawn values.
 
-use super::vanished::{STILL_M, STILL_RAD};
+use super::vanished::stood_still;
 use crate::brain::guard::min_range_m;
 use crate::brain::reading_floor::ReadingFloor;
-use crate::geometry::{normalize_angle, Pose};
+use crate::geometry::Pose;
 use crate::hal::{SensorPlacement, SensorResponse};
 
 /// A reading this many noise widths above its floor is an obstacle at once.
@@ -171,10 +171,7 @@ impl IrInterpretation {
     /// robot's pose by its odometry; a sensor touching something on the
     /// last step still touches it while the robot has not moved.
     pub fn as_touching(&mut self, readings: &mut [u32], starting: bool, pose: &Pose) {
-        let still = self.last_pose.is_some_and(|p| {
-            (pose.position() - p.position()).norm() < STILL_M
-                && normalize_angle(pose.theta - p.theta).abs() < STILL_RAD
-        });
+        let still = stood_still(self.last_pose, pose);
         self.last_pose = Some(*pose);
         let sd = self.floor.noise_sd();
         if sd == 0.0 {

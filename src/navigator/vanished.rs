@@ -31,6 +31,16 @@ pub(crate) const STILL_M: f64 = 0.0005;
 /// ...and turned less than this (rad), is a sensor that failed.
 pub(crate) const STILL_RAD: f64 = 0.003;
 
+/// Whether the robot stood still from `last` to `pose` (its odometry on
+/// two successive steps): moved less than [`STILL_M`] and turned less
+/// than [`STILL_RAD`]. Never on the first step (no `last`).
+pub(crate) fn stood_still(last: Option<Pose>, pose: &Pose) -> bool {
+    last.is_some_and(|p| {
+        (pose.position() - p.position()).norm() < STILL_M
+            && normalize_angle(pose.theta - p.theta).abs() < STILL_RAD
+    })
+}
+
 /// The check's state: each sensor's last distance read, and the last pose.
 #[derive(Debug, Clone)]
 pub(crate) struct VanishWatch {
@@ -51,10 +61,7 @@ impl VanishWatch {
     /// Checks this step's `perception` (robot at `pose`, by its odometry)
     /// against the last step's; the first sensor found failed, if any.
     pub fn check(&mut self, pose: &Pose, perception: &Perception) -> Option<usize> {
-        let still = self.last_pose.is_some_and(|p| {
-            (pose.position() - p.position()).norm() < STILL_M
-                && normalize_angle(pose.theta - p.theta).abs() < STILL_RAD
-        });
+        let still = stood_still(self.last_pose, pose);
         self.last_pose = Some(*pose);
         let mut found = None;
         for (i, last) in self.last_m.iter_mut().enumerate() {
