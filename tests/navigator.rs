@@ -427,3 +427,31 @@ fn a_khepera_iv_held_back_where_its_map_shows_the_way_open_moves_on() {
     assert_ne!(dithered.outcome, Outcome::Collision);
     assert!(dithered.sim_time_s < 40.0, "{}", dithered.sim_time_s);
 }
+
+#[test]
+fn a_round_robot_looks_round_a_cramped_start_before_driving_out() {
+    // Khepera IV held-out random map 1494 without noise and 228 under the
+    // `realistic` noise: the start has a wall beside the body and a box's
+    // corner between two of the 45°-spaced beams, where no beam sees it.
+    // Driving straight out at once, the robot ran into that corner 1 s
+    // (1494, ahead) or 0.5 s (228, behind) into the run. Turning on the
+    // spot through the gap between its beams and back first (which a
+    // round body can do without sweeping anything) maps the corner, and
+    // the body check keeps off it.
+    let robot = RobotDescription::khepera_iv();
+    let config = BrainConfig::new(builtin_kind("navigator").unwrap());
+    let run = |seed: u64, noise: Option<sobot::noise::NoiseConfig>| {
+        let map = random_map(seed, &RandomMapSpec::default(), &robot);
+        let sim = Simulation::with_brain(&map, &robot, &config, RunOptions::default()).unwrap();
+        match noise {
+            Some(n) => sim.with_noise(&n).unwrap().run(false),
+            None => sim.run(false),
+        }
+    };
+    let clear = run(1494, None);
+    assert_ne!(clear.outcome, Outcome::Collision);
+    assert!(clear.sim_time_s > 2.0, "{}", clear.sim_time_s);
+    let noisy = run(228, Some(sobot::noise::NoiseConfig::realistic()));
+    assert_ne!(noisy.outcome, Outcome::Collision);
+    assert!(noisy.sim_time_s > 2.0, "{}", noisy.sim_time_s);
+}

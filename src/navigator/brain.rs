@@ -21,6 +21,7 @@ use crate::brain::{
 };
 use crate::controllers::{Command, Perception};
 use crate::geometry::Pose;
+use crate::hal::RobotDescription;
 use crate::supervisor::perceive::{self, Decoders};
 use crate::supervisor::Odometry;
 use nalgebra::Vector2;
@@ -190,6 +191,13 @@ pub struct NavigatorBrain {
     start_way: Option<f64>,
     /// How far it has driven straight out of its start (m).
     start_slid_m: f64,
+    /// For a round body, how far (rad) it turns on the spot each way
+    /// to look round a cramped start before driving out (the widest gap
+    /// between neighbouring beams; 0 for a body that is not round), the
+    /// way it turns first (1 left, -1 right) and how far it has turned.
+    scan_span_rad: f64,
+    scan_sign: f64,
+    scan_turned_rad: f64,
     watchdog: Watchdog,
     new_points: Vec<Vector2<f64>>,
     state: NavState,
@@ -310,6 +318,13 @@ impl NavigatorBrain {
             start_checked: false,
             start_way: None,
             start_slid_m: 0.0,
+            scan_span_rad: if round_body(robot) {
+                widest_beam_gap_rad(robot)
+            } else {
+                0.0
+            },
+            scan_sign: 1.0,
+            scan_turned_rad: 0.0,
             watchdog: Watchdog::new(s.budget_base_m, s.budget_per_m2, s.budget_cap_m, s.stall_s),
             new_points: Vec::with_capacity(n),
             state: NavState::Direct,
@@ -690,6 +705,48 @@ const START_NEAR_M: f64 = 0.05;
 /// hidden beside it is behind it before it swings its body round.
 const START_SLIDE_M: f64 = 0.12;
 
+/// A body is round when turning on the spot moves no part of it more than
+/// this (m) outwards: its outline lies between its circumscribed circle
+/// and one this much smaller (a 32-gon on the circle, as
+/// [`crate::hal::round_body`] makes, lies within 0.35 mm of it).
+const ROUND_SWEEP_M: f64 = 0.001;
+
+/// Whether `robot`'s body is round (see [`ROUND_SWEEP_M`]): the nearest
+/// its outline's edges come to its centre is within that of its
+/// circumscribed radius. What a turn on the spot sweeps lies between the
+/// two circles.
+fn round_body(robot: &RobotDescription) -> bool {
+    let body = &robot.body;
+    let nearest_edge = (0..body.len())
+        .map(|k| {
+            let a = Vector2::from(body[k]);
+            let b = Vector2::from(body[(k + 1) % body.len()]);
+            let along = b - a;
+            let t = (-a.dot(&along) / along.norm_squared().max(1e-18)).clamp(0.0, 1.0);
+            (a + along * t).norm()
+        })
+        .fold(f64::INFINITY, f64::min);
+    body.len() >= 3 && robot.body_radius_m() - nearest_edge <= ROUND_SWEEP_M
+}
+
+/// The widest angle (rad) between two neighbouring sensors' headings,
+/// round the robot (a full turn with fewer than two sensors).
+fn widest_beam_gap_rad(robot: &RobotDescription) -> f64 {
+    let mut headings: Vec<f64> = robot
+        .sensors
+        .iter()
+        .map(|s| s.heading_rad.rem_euclid(core::f64::consts::TAU))
+        .collect();
+    headings.sort_by(f64::total_cmp);
+    let Some((&first, &last)) = headings.first().zip(headings.last()) else {
+        return core::f64::consts::TAU;
+    };
+    headings
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(first + core::f64::consts::TAU - last, f64::max)
+}
+
 /// Readings whose noise is estimated below this (counts) are exact
 /// enough to trace surfaces through (see `super::gaps`).
 const EXACT_NOISE_COUNTS: f64 = 1.0;
@@ -890,6 +947,8 @@ impl Brain for NavigatorBrain {
             let touching_ahead = near.iter().any(|&i| {
                 self.sensor_cos[i] > 0.0 && p.distances_m[i] <= self.min_ranges_m[i] + 1e-9
             });
+            let facing = Vector2::new(pose.theta.cos(), pose.theta.sin());
+            self.scan_sign = if facing.perp(&to_goal) >= 0.0 { 1.0 } else { -1.0 };
             self.start_way = (!near.is_empty()).then(|| {
                 if ahead_of_us > 0.5 || touching_ahead {
                     -1.0
@@ -905,6 +964,35 @@ impl Brain for NavigatorBrain {
             Some(way) if self.start_slid_m == 0.0 => [Some(way), Some(-way)],
             way => [way, None],
         };
+        // A round body turns on the spot without sweeping anything: from a
+        // cramped start it first looks round, turning through the widest
+        // gap between its beams and back, so that a corner hidden between
+        // two beams is on the map before it drives out (Khepera IV random
+        // map 1494 without noise, 228 under `realistic`: the start slide
+        // drove into a box's corner that lay between two beams). Only the
+        // guard checks the turn: the map's bound of the body's clearance
+        // rises and falls as the outline's points cross cells, and would
+        // hold back a turn that brings no part of the body nearer anything.
+        let span = self.scan_span_rad;
+        let scan = (self.start_way.is_some()
+            && self.start_slid_m == 0.0
+            && self.scan_turned_rad < 2.0 * span)
+            .then(|| {
+                let (sign, left) = if self.scan_turned_rad < span {
+                    (self.scan_sign, span - self.scan_turned_rad)
+                } else {
+                    (-self.scan_sign, 2.0 * span - self.scan_turned_rad)
+                };
+                Command {
+                    v_m_s: 0.0,
+                    omega_rad_s: sign * self.follower.omega_max.min(left / dt_s),
+                }
+            })
+            .filter(|&turn| guard.keeps(turn));
+        if scan.is_none() {
+            // Looked round, or turning is held back: no more looking.
+            self.scan_turned_rad = 2.0 * span;
+        }
         let start_slide = start_ways
             .into_iter()
             .flatten()
@@ -930,7 +1018,12 @@ impl Brain for NavigatorBrain {
         if committed.is_none() {
             self.slide_commit_m = 0.0;
         }
-        if let Some(out) = committed {
+        if let Some(turn) = scan {
+            command = turn;
+            manoeuvring = true;
+            self.manoeuvres += 1;
+            self.scan_turned_rad += turn.omega_rad_s.abs() * dt_s;
+        } else if let Some(out) = committed {
             command = out;
             manoeuvring = true;
             self.manoeuvres += 1;
@@ -1086,5 +1179,27 @@ impl Brain for NavigatorBrain {
                 label: "heading to waypoint".into(),
             });
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_round_body_looks_round_its_start_through_its_widest_beam_gap() {
+        let k4 = RobotDescription::khepera_iv();
+        assert!(round_body(&k4));
+        let gap = widest_beam_gap_rad(&k4);
+        assert!((gap - core::f64::consts::FRAC_PI_4).abs() < 1e-9, "{gap}");
+        // The Khepera III's outline has flat sides well inside its
+        // circumscribed circle: turning on the spot sweeps its corners.
+        assert!(!round_body(&RobotDescription::khepera_iii()));
+        // A square is not round; a single sensor leaves a full turn.
+        let mut square = k4.clone();
+        square.body = vec![[0.05, 0.05], [-0.05, 0.05], [-0.05, -0.05], [0.05, -0.05]];
+        assert!(!round_body(&square));
+        square.sensors.truncate(1);
+        assert!((widest_beam_gap_rad(&square) - core::f64::consts::TAU).abs() < 1e-9);
     }
 }
