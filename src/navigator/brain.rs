@@ -318,7 +318,8 @@ impl NavigatorBrain {
             start_checked: false,
             start_way: None,
             start_slid_m: 0.0,
-            scan_span_rad: if round_body(robot) {
+            // A round body (see `RobotDescription::round_body_radius_m`).
+            scan_span_rad: if robot.round_body_radius_m().is_some() {
                 widest_beam_gap_rad(robot)
             } else {
                 0.0
@@ -705,30 +706,6 @@ const START_NEAR_M: f64 = 0.05;
 /// hidden beside it is behind it before it swings its body round.
 const START_SLIDE_M: f64 = 0.12;
 
-/// A body is round when turning on the spot moves no part of it more than
-/// this (m) outwards: its outline lies between its circumscribed circle
-/// and one this much smaller (a 32-gon on the circle, as
-/// [`crate::hal::round_body`] makes, lies within 0.35 mm of it).
-const ROUND_SWEEP_M: f64 = 0.001;
-
-/// Whether `robot`'s body is round (see [`ROUND_SWEEP_M`]): the nearest
-/// its outline's edges come to its centre is within that of its
-/// circumscribed radius. What a turn on the spot sweeps lies between the
-/// two circles.
-fn round_body(robot: &RobotDescription) -> bool {
-    let body = &robot.body;
-    let nearest_edge = (0..body.len())
-        .map(|k| {
-            let a = Vector2::from(body[k]);
-            let b = Vector2::from(body[(k + 1) % body.len()]);
-            let along = b - a;
-            let t = (-a.dot(&along) / along.norm_squared().max(1e-18)).clamp(0.0, 1.0);
-            (a + along * t).norm()
-        })
-        .fold(f64::INFINITY, f64::min);
-    body.len() >= 3 && robot.body_radius_m() - nearest_edge <= ROUND_SWEEP_M
-}
-
 /// The widest angle (rad) between two neighbouring sensors' headings,
 /// round the robot (a full turn with fewer than two sensors).
 fn widest_beam_gap_rad(robot: &RobotDescription) -> f64 {
@@ -948,7 +925,11 @@ impl Brain for NavigatorBrain {
                 self.sensor_cos[i] > 0.0 && p.distances_m[i] <= self.min_ranges_m[i] + 1e-9
             });
             let facing = Vector2::new(pose.theta.cos(), pose.theta.sin());
-            self.scan_sign = if facing.perp(&to_goal) >= 0.0 { 1.0 } else { -1.0 };
+            self.scan_sign = if facing.perp(&to_goal) >= 0.0 {
+                1.0
+            } else {
+                -1.0
+            };
             self.start_way = (!near.is_empty()).then(|| {
                 if ahead_of_us > 0.5 || touching_ahead {
                     -1.0
@@ -1189,17 +1170,26 @@ mod tests {
     #[test]
     fn only_a_round_body_looks_round_its_start_through_its_widest_beam_gap() {
         let k4 = RobotDescription::khepera_iv();
-        assert!(round_body(&k4));
         let gap = widest_beam_gap_rad(&k4);
         assert!((gap - core::f64::consts::FRAC_PI_4).abs() < 1e-9, "{gap}");
+        let looks_round = |robot: &RobotDescription| {
+            NavigatorBrain::new(
+                &BrainSetup {
+                    robot,
+                    start: Pose::default(),
+                    goal: [1.0, 0.0],
+                },
+                NavigatorSettings::default(),
+            )
+            .scan_span_rad
+        };
+        assert_eq!(looks_round(&k4), gap);
         // The Khepera III's outline has flat sides well inside its
         // circumscribed circle: turning on the spot sweeps its corners.
-        assert!(!round_body(&RobotDescription::khepera_iii()));
-        // A square is not round; a single sensor leaves a full turn.
-        let mut square = k4.clone();
-        square.body = vec![[0.05, 0.05], [-0.05, 0.05], [-0.05, -0.05], [0.05, -0.05]];
-        assert!(!round_body(&square));
-        square.sensors.truncate(1);
-        assert!((widest_beam_gap_rad(&square) - core::f64::consts::TAU).abs() < 1e-9);
+        assert_eq!(looks_round(&RobotDescription::khepera_iii()), 0.0);
+        // A single sensor leaves a full turn between its beam and itself.
+        let mut one = k4.clone();
+        one.sensors.truncate(1);
+        assert!((widest_beam_gap_rad(&one) - core::f64::consts::TAU).abs() < 1e-9);
     }
 }
