@@ -242,6 +242,13 @@ pub struct FaultMonitor {
     flickers: u64,
     /// Scratch: this step's hits (robot frame).
     hits: Vec<Option<Vector2<f64>>>,
+    /// Scratch: the remembered surfaces near enough the robot this step
+    /// for a beam to cross them (see [`FaultMonitor::reach_m`]).
+    near: Vec<Surface>,
+    /// The farthest from the robot's centre a surface a beam crosses can
+    /// begin (m): the farthest sensor's offset plus its range plus a
+    /// surface's greatest length.
+    reach_m: f64,
     /// This step's readings, not yet checked.
     pending: Vec<u32>,
     has_pending: bool,
@@ -294,6 +301,13 @@ impl FaultMonitor {
             flicker_share: 0.0,
             flickers: 0,
             hits: Vec::new(),
+            near: Vec::new(),
+            reach_m: robot
+                .sensors
+                .iter()
+                .map(|s| s.x_m.hypot(s.y_m) + s.response.max_range_m())
+                .fold(0.0, f64::max)
+                + SURFACE_GAP_M,
             pending: Vec::new(),
             has_pending: false,
         }
@@ -339,13 +353,23 @@ impl FaultMonitor {
                 .then(|| beam.at + beam.dir * d);
             hits.push(hit);
         }
-        // Misses against what was seen before this step.
+        // Misses against what was seen before this step: only surfaces
+        // within reach of the robot can cross a beam (each beam passes the
+        // farther ones by too, but there are many, and many beams).
+        let reach2 = (self.reach_m + 1e-6).powi(2);
+        let centre = pose.position();
+        self.near.clear();
+        self.near.extend(
+            self.surfaces
+                .iter()
+                .filter(|s| (s.a - centre).norm_squared() <= reach2),
+        );
         for (i, (&r, beam)) in readings.iter().zip(self.beams.iter_mut()).enumerate() {
             let reads_nothing = self.floor.widths_above_floor(i, r) <= MISS_WIDTHS;
             let missed = reads_nothing
                 && beam
                     .clear_reach(&self.floor, i)
-                    .is_some_and(|far| surface_in_beam(&self.surfaces, beam, &pose, far));
+                    .is_some_and(|far| surface_in_beam(&self.near, beam, &pose, far));
             beam.misses = if missed { beam.misses + 1 } else { 0 };
             if beam.misses >= CONFIRM_STEPS && self.failure.is_none() {
                 self.failure = Some(Failure::SensorBlind { sensor: i });
@@ -473,7 +497,7 @@ fn range_spread_m(response: &SensorResponse, reading: u32, sd: f64) -> f64 {
 
 /// Whether a remembered surface crosses `beam` (robot at `pose`) no
 /// farther than `far` along it (where its sensor should read it clearly).
-fn surface_in_beam(surfaces: &VecDeque<Surface>, beam: &Beam, pose: &Pose, far: f64) -> bool {
+fn surface_in_beam(surfaces: &[Surface], beam: &Beam, pose: &Pose, far: f64) -> bool {
     let origin = pose.transform_point(beam.at);
     let heading = pose.theta + beam.heading_rad;
     let dir = Vector2::new(heading.cos(), heading.sin());
@@ -481,10 +505,12 @@ fn surface_in_beam(surfaces: &VecDeque<Surface>, beam: &Beam, pose: &Pose, far: 
     // beam within `far` has its first end within `far + SURFACE_GAP_M` of
     // the beam's origin (a micrometre is added for rounding): most
     // remembered surfaces lie farther, and are passed by on a squared
-    // distance instead of two divisions.
+    // distance instead of two divisions. One whose first end lies more
+    // than that length behind the sensor lies wholly behind it.
     let within2 = (far + SURFACE_GAP_M + 1e-6).powi(2);
     surfaces.iter().any(|s| {
-        if (s.a - origin).norm_squared() > within2 {
+        let w = s.a - origin;
+        if w.norm_squared() > within2 || w.dot(&dir) < -(SURFACE_GAP_M + 1e-6) {
             return false;
         }
         let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
@@ -492,7 +518,6 @@ fn surface_in_beam(surfaces: &VecDeque<Surface>, beam: &Beam, pose: &Pose, far: 
         // are not in the beam's way, and this needs no square root).
         let u = s.b - s.a;
         let denom = cross(dir, u);
-        let w = s.a - origin;
         let t = cross(w, u) / denom;
         let along = cross(w, dir) / denom;
         if !((0.0..=1.0).contains(&along) && t > 0.0 && t <= far) {
@@ -619,7 +644,7 @@ mod tests {
     /// Whether a surface crosses the beam within `far`, tested on every
     /// surface without passing any by first (what `surface_in_beam`
     /// answered before it did).
-    fn crosses_plainly(surfaces: &VecDeque<Surface>, beam: &Beam, pose: &Pose, far: f64) -> bool {
+    fn crosses_plainly(surfaces: &[Surface], beam: &Beam, pose: &Pose, far: f64) -> bool {
         let origin = pose.transform_point(beam.at);
         let heading = pose.theta + beam.heading_rad;
         let dir = Vector2::new(heading.cos(), heading.sin());
@@ -661,7 +686,7 @@ mod tests {
             let a = Vector2::new(unit() * 0.6 - 0.3, unit() * 0.6 - 0.3);
             let angle = unit() * std::f64::consts::TAU;
             let b = a + Vector2::new(angle.cos(), angle.sin()) * (unit() * SURFACE_GAP_M * 0.999);
-            let surfaces = VecDeque::from([Surface { a, b, step: 0 }]);
+            let surfaces = [Surface { a, b, step: 0 }];
             let pose = Pose::new(unit() * 0.02, unit() * 0.02, unit() * 6.0 - 3.0);
             for beam in &monitor.beams {
                 for far in [0.02, 0.08, beam.range_m] {
