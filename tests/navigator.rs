@@ -455,3 +455,27 @@ fn a_round_robot_looks_round_a_cramped_start_before_driving_out() {
     assert_ne!(noisy.outcome, Outcome::Collision);
     assert!(noisy.sim_time_s > 2.0, "{}", noisy.sim_time_s);
 }
+
+#[test]
+fn a_robot_left_with_routes_only_where_it_got_stuck_tries_them_once_more() {
+    // Khepera IV random map 940: the robot starts beside the one gap out
+    // of a pocket, gets stuck in it and marks it blocked, explores the
+    // pocket, and is then left with routes through the gap only. Giving up
+    // there (`termination.retries = 0`) ends the run `unreachable` at
+    // 28 s; forgetting where it got stuck and trying again, it gets out
+    // and reaches the goal.
+    let robot = RobotDescription::khepera_iv();
+    let map = random_map(940, &RandomMapSpec::default(), &robot);
+    let run = |retries: f64| {
+        let mut config = BrainConfig::new(builtin_kind("navigator").unwrap());
+        config.set("termination.retries", retries).unwrap();
+        Simulation::with_brain(&map, &robot, &config, RunOptions::default())
+            .unwrap()
+            .run(false)
+    };
+    let gave_up = run(0.0);
+    assert_eq!(gave_up.outcome, Outcome::Unreachable);
+    let retried = run(1.0);
+    assert_eq!(retried.outcome, Outcome::Goal);
+    assert!(retried.sim_time_s > gave_up.sim_time_s);
+}

@@ -202,6 +202,9 @@ pub struct NavigatorBrain {
     new_points: Vec<Vector2<f64>>,
     state: NavState,
     verdict: Option<GiveUp>,
+    /// How many times it forgot the places it got stuck and tried again
+    /// (see `termination.retries`).
+    retried: u32,
     driven_m: f64,
     last_position: Vector2<f64>,
     /// The last steering direction (robot frame).
@@ -330,6 +333,7 @@ impl NavigatorBrain {
             new_points: Vec::with_capacity(n),
             state: NavState::Direct,
             verdict: None,
+            retried: 0,
             driven_m: 0.0,
             last_position: start,
             heading: Vector2::zeros(),
@@ -454,6 +458,24 @@ impl NavigatorBrain {
                 ..query
             };
             let narrow = self.planner.search(&mut self.grid, &self.tight, &verdict);
+            // Routes left only through places it got stuck: those may have
+            // held it back for a while only (noise, a manoeuvre that ran
+            // out); forget them and try again, a bounded number of times.
+            if narrow.is_some() && f64::from(self.retried) < self.settings.retries {
+                let through_stuck = Query {
+                    avoid_blocked: false,
+                    ..verdict
+                };
+                if self
+                    .planner
+                    .search(&mut self.grid, &self.normal, &through_stuck)
+                    .is_some()
+                {
+                    self.retried += 1;
+                    self.grid.unblock();
+                    return self.replan(here);
+                }
+            }
             return Err(if narrow.is_some() {
                 GiveUp::Impassable
             } else {

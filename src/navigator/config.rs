@@ -75,6 +75,9 @@ pub struct NavigatorSettings {
     pub budget_cap_m: f64,
     /// Seconds without progress before giving up.
     pub stall_s: f64,
+    /// How many times the navigator, left with routes only through places
+    /// it got stuck, forgets those places and tries again.
+    pub retries: f64,
     /// The extra cost, in steps, of a cell of the greatest sonar evidence.
     pub echo_weight: f64,
     /// Beams that must cross an obstacle point with no hit before it is
@@ -220,6 +223,10 @@ const PARAMS: &[Param] = &[
         field: |s| &mut s.stall_s,
     },
     Param {
+        spec: spec("termination.retries", 1.0, 0.0, 10.0, "times", false, "How many times the navigator, finding routes left only through places it got stuck (marked blocked), forgets those places and tries them again before it gives up; each try ends as any run does (see the termination argument). Under noise a robot gets stuck where it need not: measured in docs/noise.md."),
+        field: |s| &mut s.retries,
+    },
+    Param {
         spec: spec("sense.ir_trust_m", 0.2, 0.03, 1.0, "m", true, "An infrared reading farther than this counts as nothing (0.2 m, the default, is the Khepera III's whole range); a shorter trust ignores the faint far readings, where noise matters most."),
         field: |s| &mut s.ir_trust_m,
     },
@@ -311,6 +318,7 @@ impl NavigatorSettings {
             budget_per_m2: 0.0,
             budget_cap_m: 0.0,
             stall_s: 0.0,
+            retries: 0.0,
             echo_weight: 0.0,
             forget_misses: 0.0,
             forget_limit: 0.0,

@@ -269,6 +269,16 @@ impl Grid {
         self.learned.fill(0);
     }
 
+    /// Clears every place marked blocked (and blocked again), and forgets
+    /// what the planner learned (its lower bounds held for routes round
+    /// those places).
+    pub fn unblock(&mut self) {
+        for f in &mut self.flags {
+            *f &= !(BLOCKED | BLOCKED_AGAIN);
+        }
+        self.learned.fill(0);
+    }
+
     /// Moves the window so that it is centred on `centre` (odometry frame,
     /// m): the cells still inside keep what they hold, the others start
     /// empty, and everything learned for planning is forgotten. Allocates
@@ -463,6 +473,23 @@ mod tests {
         // Mapped again, it counts as a new obstacle cell.
         assert!(g.mark(i, c, OCCUPIED));
         assert_eq!(g.occupied_cells, 2);
+    }
+
+    #[test]
+    fn unblocking_clears_the_stuck_marks_and_what_was_learned_only() {
+        let mut g = Grid::new(0.1, 16, [0.0, 0.0]);
+        let c = g.cell_of([0.05, 0.05]);
+        let i = g.interior_index_of(c).unwrap();
+        for flag in [SEEN, VISITED, BLOCKED, BLOCKED_AGAIN] {
+            assert!(g.mark(i, c, flag));
+        }
+        g.learned[i] = 5;
+        g.unblock();
+        assert_eq!(g.flags[i], SEEN | VISITED);
+        assert_eq!(g.learned[i], 0);
+        // Marked blocked again, it counts again (a retry is progress).
+        assert!(g.mark(i, c, BLOCKED));
+        assert_eq!(g.blocked_cells, 2);
     }
 
     #[test]

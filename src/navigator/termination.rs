@@ -25,7 +25,11 @@
 //!    has a route, but only through passages narrower than the squeeze
 //!    radius (or between points seen too sparsely to tell), or through
 //!    places where the robot got stuck. The body, by its own account,
-//!    cannot get through; a smaller robot might.
+//!    cannot get through; a smaller robot might. Where a route for the
+//!    squeeze radius is left through places it got stuck only, it first
+//!    forgets those places and tries again, up to `termination.retries`
+//!    times (1 by default): a robot held back by noisy readings, or by a
+//!    manoeuvre that ran out, may get through the second time.
 //! 3. **Budget spent** ([`GiveUp::BudgetSpent`]): the robot has driven more
 //!    than `base + per_m2 × (area it has seen)`, capped at `cap`. Seeing new
 //!    ground extends the budget (a metre driven into new ground sees about
@@ -39,8 +43,9 @@
 //! **Every run ends.** Total driving is at most `cap` (3), and the map
 //! window moves only after the robot has driven an eighth of its side,
 //! so it moves finitely often. While it stays put, its cells are finitely
-//! many, and each can be newly seen or be newly marked blocked at most
-//! once, and newly hold an obstacle point at most `forget.limit + 1`
+//! many, and each can be newly seen at most once, be newly marked blocked
+//! at most `retries + 1` times (the marks are cleared only by a retry,
+//! and there are at most `retries` of those in a run), and newly hold an obstacle point at most `forget.limit + 1`
 //! times (an obstacle forgotten, see [`super::mapping`], may be mapped
 //! again, but a cell is forgotten at most `forget.limit` times); the best distance to the goal can
 //! improve by 1 cm only finitely often. So there are finitely many
