@@ -479,3 +479,25 @@ fn a_robot_left_with_routes_only_where_it_got_stuck_tries_them_once_more() {
     assert_eq!(retried.outcome, Outcome::Goal);
     assert!(retried.sim_time_s > gave_up.sim_time_s);
 }
+
+#[test]
+fn a_round_robot_turns_on_the_spot_where_its_map_check_would_hold_it() {
+    // Khepera IV random maps 172 and 452 under the `realistic` noise: the
+    // robot got held in a tight spot where only a turn on the spot led
+    // on. The map's bound of the body's clearance rises and falls as the
+    // outline's points cross cells, and held those turns back, so it marked
+    // its way out blocked and gave up (`unreachable` at 22.7 s and 15.6 s).
+    // A round body's turn on the spot sweeps nothing; only the guard
+    // checks it now, and both runs reach the goal.
+    let robot = RobotDescription::khepera_iv();
+    let config = BrainConfig::new(builtin_kind("navigator").unwrap());
+    for seed in [172, 452] {
+        let map = random_map(seed, &RandomMapSpec::default(), &robot);
+        let run = Simulation::with_brain(&map, &robot, &config, RunOptions::default())
+            .unwrap()
+            .with_noise(&sobot::noise::NoiseConfig::realistic())
+            .unwrap()
+            .run(false);
+        assert_eq!(run.outcome, Outcome::Goal, "seed {seed}");
+    }
+}

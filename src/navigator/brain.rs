@@ -191,6 +191,9 @@ pub struct NavigatorBrain {
     start_way: Option<f64>,
     /// How far it has driven straight out of its start (m).
     start_slid_m: f64,
+    /// Whether the body is round (`RobotDescription::round_body_radius_m`):
+    /// turning on the spot, it sweeps nothing.
+    round_body: bool,
     /// For a round body, how far (rad) it turns on the spot each way
     /// to look round a cramped start before driving out (the widest gap
     /// between neighbouring beams; 0 for a body that is not round), the
@@ -321,7 +324,7 @@ impl NavigatorBrain {
             start_checked: false,
             start_way: None,
             start_slid_m: 0.0,
-            // A round body (see `RobotDescription::round_body_radius_m`).
+            round_body: robot.round_body_radius_m().is_some(),
             scan_span_rad: if robot.round_body_radius_m().is_some() {
                 widest_beam_gap_rad(robot)
             } else {
@@ -476,6 +479,17 @@ impl NavigatorBrain {
                     return self.replan(here);
                 }
             }
+            if std::env::var("VDBG").is_ok() && narrow.is_some() {
+                let nb = Query {
+                    avoid_blocked: false,
+                    ..verdict
+                };
+                let via = self
+                    .planner
+                    .search(&mut self.grid, &self.normal, &nb)
+                    .is_some();
+                eprintln!("IMPASSABLE via_blocked_only={via}");
+            }
             return Err(if narrow.is_some() {
                 GiveUp::Impassable
             } else {
@@ -594,6 +608,9 @@ impl NavigatorBrain {
         state: NavState,
     ) -> Result<StepReport, BrainError> {
         self.state = state;
+        if std::env::var("VDBG").is_ok() && state == NavState::Unreachable {
+            eprintln!("VERDICT {:?} t={:.2}", self.verdict, self.time_s);
+        }
         self.heading = Vector2::zeros();
         robot
             .set_wheel_drive_rates(0.0, 0.0)
@@ -896,8 +913,24 @@ impl Brain for NavigatorBrain {
         self.guard.observe(&self.guard_readings);
         self.body.prepare(&self.grid, &pose);
         let (guard, body, grid) = (&self.guard, &self.body, &self.grid);
-        let allow = |c: Command| body.limit(grid, guard.limit(c).0).0;
-        let passes = |c: Command| guard.keeps(c) && body.keeps(grid, c);
+        // A round body turning on the spot sweeps nothing, so the map's
+        // check has nothing to say about it: its bound of the body's
+        // clearance rises and falls as the outline's points cross cells,
+        // and held such turns back, most of all under noise, where the
+        // robot then marked the way blocked and gave up (Khepera IV,
+        // `realistic`: 714 of 900 solvable maps reached with the turns
+        // checked so, 755 without). The guard still checks them.
+        let round = self.round_body;
+        let spin = |c: Command| round && c.v_m_s == 0.0;
+        let allow = |c: Command| {
+            let kept = guard.limit(c).0;
+            if spin(kept) {
+                kept
+            } else {
+                body.limit(grid, kept).0
+            }
+        };
+        let passes = |c: Command| guard.keeps(c) && (spin(c) || body.keeps(grid, c));
         let allowed = allow(command);
         let held = allowed.v_m_s.abs() + allowed.omega_rad_s.abs() * 0.05
             < 0.25 * (command.v_m_s.abs() + command.omega_rad_s.abs() * 0.05);
@@ -972,10 +1005,7 @@ impl Brain for NavigatorBrain {
         // gap between its beams and back, so that a corner hidden between
         // two beams is on the map before it drives out (Khepera IV random
         // map 1494 without noise, 228 under `realistic`: the start slide
-        // drove into a box's corner that lay between two beams). Only the
-        // guard checks the turn: the map's bound of the body's clearance
-        // rises and falls as the outline's points cross cells, and would
-        // hold back a turn that brings no part of the body nearer anything.
+        // drove into a box's corner that lay between two beams).
         let span = self.scan_span_rad;
         let scan = (self.start_way.is_some()
             && self.start_slid_m == 0.0
@@ -991,7 +1021,7 @@ impl Brain for NavigatorBrain {
                     omega_rad_s: sign * self.follower.omega_max.min(left / dt_s),
                 }
             })
-            .filter(|&turn| guard.keeps(turn));
+            .filter(|&turn| passes(turn));
         if scan.is_none() {
             // Looked round, or turning is held back: no more looking.
             self.scan_turned_rad = 2.0 * span;
