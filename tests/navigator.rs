@@ -423,9 +423,23 @@ fn a_khepera_iv_held_back_where_its_map_shows_the_way_open_moves_on() {
             .run(false)
     };
     assert_eq!(run(719).outcome, Outcome::Goal);
-    let dithered = run(887);
+    // 887 no longer dithers: no 10 s of it pass with the robot within
+    // 2 cm of where it was (it may still give up, later, after trying
+    // the places it got stuck again).
+    let map = random_map(887, &RandomMapSpec::default(), &robot);
+    let dithered = Simulation::with_brain(&map, &robot, &config, RunOptions::default())
+        .unwrap()
+        .run(true);
     assert_ne!(dithered.outcome, Outcome::Collision);
-    assert!(dithered.sim_time_s < 40.0, "{}", dithered.sim_time_s);
+    let poses: Vec<Pose> = dithered.samples.iter().map(|s| s.pose).collect();
+    let ten_s = 200;
+    for (k, w) in poses.windows(ten_s + 1).enumerate() {
+        let moved = w
+            .iter()
+            .map(|p| (p.position() - w[0].position()).norm())
+            .fold(0.0, f64::max);
+        assert!(moved > 0.02, "stood within 2 cm for 10 s from step {k}");
+    }
 }
 
 #[test]
@@ -458,26 +472,30 @@ fn a_round_robot_looks_round_a_cramped_start_before_driving_out() {
 
 #[test]
 fn a_robot_left_with_routes_only_where_it_got_stuck_tries_them_once_more() {
-    // Khepera IV random map 940: the robot starts beside the one gap out
-    // of a pocket, gets stuck in it and marks it blocked, explores the
-    // pocket, and is then left with routes through the gap only. Giving up
-    // there (`termination.retries = 0`) ends the run `unreachable` at
-    // 28 s; forgetting where it got stuck and trying again, it gets out
-    // and reaches the goal.
+    // Khepera IV random maps 747 and 866 under the `realistic` noise: held
+    // back by noisy readings near the start, the robot marks its way out
+    // blocked and is left with routes through there only. Giving up then
+    // (`termination.retries = 0`) ends the run `unreachable` within 7 s;
+    // forgetting where it got stuck and trying again, it gets through and
+    // reaches the goal.
     let robot = RobotDescription::khepera_iv();
-    let map = random_map(940, &RandomMapSpec::default(), &robot);
-    let run = |retries: f64| {
-        let mut config = BrainConfig::new(builtin_kind("navigator").unwrap());
-        config.set("termination.retries", retries).unwrap();
-        Simulation::with_brain(&map, &robot, &config, RunOptions::default())
-            .unwrap()
-            .run(false)
-    };
-    let gave_up = run(0.0);
-    assert_eq!(gave_up.outcome, Outcome::Unreachable);
-    let retried = run(1.0);
-    assert_eq!(retried.outcome, Outcome::Goal);
-    assert!(retried.sim_time_s > gave_up.sim_time_s);
+    for seed in [747, 866] {
+        let map = random_map(seed, &RandomMapSpec::default(), &robot);
+        let run = |retries: f64| {
+            let mut config = BrainConfig::new(builtin_kind("navigator").unwrap());
+            config.set("termination.retries", retries).unwrap();
+            Simulation::with_brain(&map, &robot, &config, RunOptions::default())
+                .unwrap()
+                .with_noise(&sobot::noise::NoiseConfig::realistic())
+                .unwrap()
+                .run(false)
+        };
+        let gave_up = run(0.0);
+        assert_eq!(gave_up.outcome, Outcome::Unreachable, "seed {seed}");
+        let retried = run(1.0);
+        assert_eq!(retried.outcome, Outcome::Goal, "seed {seed}");
+        assert!(retried.sim_time_s > gave_up.sim_time_s);
+    }
 }
 
 #[test]
