@@ -15,7 +15,7 @@ use sobot::geometry::Pose;
 use sobot::hal::RobotDescription;
 use sobot::map::{random_map, Map, RandomMapSpec};
 use sobot::navigator::{GiveUp, Navigator, NavigatorSettings};
-use sobot::sim::{Outcome, RunOptions, Simulation};
+use sobot::sim::{Outcome, RunOptions, RunResult, Simulation};
 use sobot::world::World;
 use std::path::Path;
 
@@ -63,6 +63,17 @@ fn drive(map: &Map) -> (End, f64, Vec<Pose>) {
         }
     }
     (End::Timeout, 120.0, path)
+}
+
+/// The brain `config` drives `robot` on random map `seed` under the
+/// `realistic` noise.
+fn run_noisy(seed: u64, robot: &RobotDescription, config: &BrainConfig) -> RunResult {
+    let map = random_map(seed, &RandomMapSpec::default(), robot);
+    Simulation::with_brain(&map, robot, config, RunOptions::default())
+        .unwrap()
+        .with_noise(&sobot::noise::NoiseConfig::realistic())
+        .unwrap()
+        .run(false)
 }
 
 fn length(path: &[Pose]) -> f64 {
@@ -395,12 +406,7 @@ fn boxed_in_starts_under_realistic_noise_end_without_a_collision() {
     let robot = RobotDescription::khepera_iii();
     let config = BrainConfig::new(builtin_kind("navigator").unwrap());
     for seed in [57, 228, 927] {
-        let map = random_map(seed, &RandomMapSpec::default(), &robot);
-        let run = Simulation::with_brain(&map, &robot, &config, RunOptions::default())
-            .unwrap()
-            .with_noise(&sobot::noise::NoiseConfig::realistic())
-            .unwrap()
-            .run(false);
+        let run = run_noisy(seed, &robot, &config);
         assert_eq!(run.outcome, Outcome::Unreachable, "seed {seed}");
     }
 }
@@ -454,18 +460,13 @@ fn a_round_robot_looks_round_a_cramped_start_before_driving_out() {
     // the body check keeps off it.
     let robot = RobotDescription::khepera_iv();
     let config = BrainConfig::new(builtin_kind("navigator").unwrap());
-    let run = |seed: u64, noise: Option<sobot::noise::NoiseConfig>| {
-        let map = random_map(seed, &RandomMapSpec::default(), &robot);
-        let sim = Simulation::with_brain(&map, &robot, &config, RunOptions::default()).unwrap();
-        match noise {
-            Some(n) => sim.with_noise(&n).unwrap().run(false),
-            None => sim.run(false),
-        }
-    };
-    let clear = run(1494, None);
+    let map = random_map(1494, &RandomMapSpec::default(), &robot);
+    let clear = Simulation::with_brain(&map, &robot, &config, RunOptions::default())
+        .unwrap()
+        .run(false);
     assert_ne!(clear.outcome, Outcome::Collision);
     assert!(clear.sim_time_s > 2.0, "{}", clear.sim_time_s);
-    let noisy = run(228, Some(sobot::noise::NoiseConfig::realistic()));
+    let noisy = run_noisy(228, &robot, &config);
     assert_ne!(noisy.outcome, Outcome::Collision);
     assert!(noisy.sim_time_s > 2.0, "{}", noisy.sim_time_s);
 }
@@ -480,15 +481,10 @@ fn a_robot_left_with_routes_only_where_it_got_stuck_tries_them_once_more() {
     // reaches the goal.
     let robot = RobotDescription::khepera_iv();
     for seed in [747, 866] {
-        let map = random_map(seed, &RandomMapSpec::default(), &robot);
         let run = |retries: f64| {
             let mut config = BrainConfig::new(builtin_kind("navigator").unwrap());
             config.set("termination.retries", retries).unwrap();
-            Simulation::with_brain(&map, &robot, &config, RunOptions::default())
-                .unwrap()
-                .with_noise(&sobot::noise::NoiseConfig::realistic())
-                .unwrap()
-                .run(false)
+            run_noisy(seed, &robot, &config)
         };
         let gave_up = run(0.0);
         assert_eq!(gave_up.outcome, Outcome::Unreachable, "seed {seed}");
@@ -510,12 +506,7 @@ fn a_round_robot_turns_on_the_spot_where_its_map_check_would_hold_it() {
     let robot = RobotDescription::khepera_iv();
     let config = BrainConfig::new(builtin_kind("navigator").unwrap());
     for seed in [172, 452] {
-        let map = random_map(seed, &RandomMapSpec::default(), &robot);
-        let run = Simulation::with_brain(&map, &robot, &config, RunOptions::default())
-            .unwrap()
-            .with_noise(&sobot::noise::NoiseConfig::realistic())
-            .unwrap()
-            .run(false);
+        let run = run_noisy(seed, &robot, &config);
         assert_eq!(run.outcome, Outcome::Goal, "seed {seed}");
     }
 }
