@@ -237,6 +237,8 @@ impl NavigatorBrain {
         let soft = (plan_radius + s.soft_band_m).min(MAX_REACH_M);
         let tight_radius = (body - cell * core::f64::consts::FRAC_1_SQRT_2 - s.tight_tolerance_m)
             .clamp(0.0, plan_radius);
+        // Turning on the spot, a round body sweeps nothing.
+        let round_body = robot.round_body_radius_m().is_some();
         // The narrowest the body can drive through, lined up: its half
         // width across its direction of travel, plus a margin.
         let half_width = robot.body.iter().map(|p| p[1].abs()).fold(0.0, f64::max);
@@ -324,8 +326,8 @@ impl NavigatorBrain {
             start_checked: false,
             start_way: None,
             start_slid_m: 0.0,
-            round_body: robot.round_body_radius_m().is_some(),
-            scan_span_rad: if robot.round_body_radius_m().is_some() {
+            round_body,
+            scan_span_rad: if round_body {
                 widest_beam_gap_rad(robot)
             } else {
                 0.0
@@ -479,17 +481,6 @@ impl NavigatorBrain {
                     return self.replan(here);
                 }
             }
-            if std::env::var("VDBG").is_ok() && narrow.is_some() {
-                let nb = Query {
-                    avoid_blocked: false,
-                    ..verdict
-                };
-                let via = self
-                    .planner
-                    .search(&mut self.grid, &self.normal, &nb)
-                    .is_some();
-                eprintln!("IMPASSABLE via_blocked_only={via}");
-            }
             return Err(if narrow.is_some() {
                 GiveUp::Impassable
             } else {
@@ -608,9 +599,6 @@ impl NavigatorBrain {
         state: NavState,
     ) -> Result<StepReport, BrainError> {
         self.state = state;
-        if std::env::var("VDBG").is_ok() && state == NavState::Unreachable {
-            eprintln!("VERDICT {:?} t={:.2}", self.verdict, self.time_s);
-        }
         self.heading = Vector2::zeros();
         robot
             .set_wheel_drive_rates(0.0, 0.0)
