@@ -132,3 +132,54 @@ fn brain_list_names_the_built_in_brains() {
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     assert!(text.starts_with("classic "), "{text}");
 }
+
+#[test]
+fn a_brain_that_gives_up_says_why_in_the_summary() {
+    // The goal inside a closed box 2 m ahead: the navigator maps the box
+    // and gives up with its reason; the classic never gives up.
+    let tmp = tempfile::tempdir().unwrap();
+    let wall = |cx: f64, cy: f64, w: f64, h: f64| {
+        format!(
+            "[[obstacles]]\nshape = \"rectangle\"\ncenter = [{cx}, {cy}]\nsize = [{w}, {h}]\n\n"
+        )
+    };
+    let map = tmp.path().join("boxed_goal.toml");
+    std::fs::write(
+        &map,
+        String::from("start = [0.0, 0.0, 0.0]\ngoal = [2.0, 0.0]\n\n")
+            + &wall(2.0, 0.35, 0.8, 0.1)
+            + &wall(2.0, -0.35, 0.8, 0.1)
+            + &wall(1.65, 0.0, 0.1, 0.6)
+            + &wall(2.35, 0.0, 0.1, 0.6),
+    )
+    .unwrap();
+    let summary = |extra: &[&str]| {
+        let out = sobot()
+            .args(["run", "--map"])
+            .arg(&map)
+            .arg("--out")
+            .arg(tmp.path().join("out"))
+            .args(extra)
+            .assert()
+            .success();
+        String::from_utf8(out.get_output().stdout.clone()).unwrap()
+    };
+    let line = summary(&["--brain", "navigator"]);
+    assert!(line.starts_with("boxed_goal: unreachable after"), "{line}");
+    let json: serde_json::Value =
+        serde_json::from_str(&summary(&["--brain", "navigator", "--json"])).unwrap();
+    assert_eq!(json["outcome"], "unreachable", "{json}");
+    let reason = json["reason"].as_str().expect("a reason");
+    // (From inside, the beams see the box's walls only here and there:
+    // no route, or only through gaps too narrow for the body.)
+    assert!(
+        reason.starts_with("no route") || reason.contains("too narrow"),
+        "{json}"
+    );
+    assert!(line.trim_end().ends_with(&format!(": {reason}")), "{line}");
+    // A run that does not end `unreachable` has no reason.
+    let json: serde_json::Value =
+        serde_json::from_str(&summary(&["--json", "--max-time", "5"])).unwrap();
+    assert_eq!(json["outcome"], "timeout", "{json}");
+    assert!(json.get("reason").is_none(), "{json}");
+}

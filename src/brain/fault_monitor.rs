@@ -630,6 +630,10 @@ impl<B: Brain> Brain for FaultMonitored<B> {
         self.inner.estimated_pose()
     }
 
+    fn unreachable_reason(&self) -> Option<&str> {
+        self.inner.unreachable_reason()
+    }
+
     fn annotations(&self, out: &mut Vec<Annotation>) {
         self.inner.annotations(out);
     }

@@ -703,6 +703,10 @@ impl<B: Brain> Brain for Guarded<B> {
         self.inner.estimated_pose()
     }
 
+    fn unreachable_reason(&self) -> Option<&str> {
+        self.inner.unreachable_reason()
+    }
+
     fn annotations(&self, out: &mut Vec<Annotation>) {
         self.inner.annotations(out);
         if let Some(i) = self.last {
@@ -738,6 +742,10 @@ impl<B: Brain + ?Sized> Brain for Box<B> {
 
     fn estimated_pose(&self) -> Option<Pose> {
         (**self).estimated_pose()
+    }
+
+    fn unreachable_reason(&self) -> Option<&str> {
+        (**self).unreachable_reason()
     }
 
     fn annotations(&self, out: &mut Vec<Annotation>) {

@@ -240,6 +240,13 @@ pub trait Brain: Send {
     fn annotations(&self, out: &mut Vec<Annotation>) {
         let _ = out;
     }
+
+    /// Why it concluded that the goal cannot be reached, once it has
+    /// reported [`Status::Unreachable`] (a sentence for the run's
+    /// summary); `None` if it does not say. The default says nothing.
+    fn unreachable_reason(&self) -> Option<&str> {
+        None
+    }
 }
 
 /// The colour of state `name` among `states`; grey for a name not listed.

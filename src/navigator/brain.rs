@@ -1149,6 +1149,10 @@ impl Brain for NavigatorBrain {
         &STATES
     }
 
+    fn unreachable_reason(&self) -> Option<&str> {
+        self.verdict.map(GiveUp::describe)
+    }
+
     fn estimated_pose(&self) -> Option<Pose> {
         Some(self.odometry.pose)
     }

@@ -168,6 +168,9 @@ pub struct RobotResult {
     /// Why its brain stopped it, when the outcome is `fault`: the brain's
     /// own message (which sensor or encoder failed, and how it showed).
     pub fault: Option<String>,
+    /// Why its brain gave up, when the outcome is `unreachable` and the
+    /// brain says ([`Brain::unreachable_reason`]).
+    pub reason: Option<String>,
 }
 
 /// A finished run. With one robot the top-level figures are that robot's;
@@ -246,6 +249,9 @@ pub struct RobotSummary {
     /// Why its brain stopped it, when its outcome is `fault`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fault: Option<String>,
+    /// Why its brain gave up, when its outcome is `unreachable`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
 
 /// The one-line summary of a run, as `sobot run --json` prints it.
@@ -265,6 +271,10 @@ pub struct Summary<'a> {
     /// several robots, the first that faulted).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fault: Option<&'a str>,
+    /// Why the brain gave up, when the outcome is `unreachable` (with
+    /// several robots, the first that gave up with a reason).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<&'a str>,
     /// Each robot's outcome, on maps with several robots.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robots: Option<Vec<RobotSummary>>,
@@ -286,6 +296,7 @@ impl RunResult {
                     sim_time_s: r.sim_time_s,
                     path_length_m: r.path_length_m,
                     fault: r.fault.clone(),
+                    reason: r.reason.clone(),
                 })
                 .collect()
         });
@@ -296,6 +307,9 @@ impl RunResult {
             sim_time_s: self.sim_time_s,
             path_length_m: self.path_length_m,
             fault: self.robots.iter().find_map(|r| r.fault.as_deref()),
+            reason: (self.outcome == Outcome::Unreachable)
+                .then(|| self.robots.iter().find_map(|r| r.reason.as_deref()))
+                .flatten(),
             robots,
             brain: self.brain.clone(),
         }
@@ -375,6 +389,8 @@ struct Agent {
     outcome: Option<(Outcome, u64)>,
     /// The brain's message when it stopped on a fault.
     fault: Option<String>,
+    /// The brain's reason when it gave up.
+    reason: Option<String>,
     /// The noise and faults between its brain and its body; `None` (and
     /// nothing wrapped) without noise. Boxed: the streams' buffers are
     /// large, and most runs have none.
@@ -499,6 +515,7 @@ impl Simulation {
                 command: Command::default(),
                 outcome: None,
                 fault: None,
+                reason: None,
                 noise: None,
             })
             .collect();
@@ -615,7 +632,10 @@ impl Simulation {
                     match report.status {
                         Status::Driving => {}
                         Status::AtGoal => agent.outcome = Some((Outcome::Goal, step)),
-                        Status::Unreachable => agent.outcome = Some((Outcome::Unreachable, step)),
+                        Status::Unreachable => {
+                            agent.outcome = Some((Outcome::Unreachable, step));
+                            agent.reason = agent.brain.unreachable_reason().map(str::to_owned);
+                        }
                     }
                 }
                 Err(error) => {
@@ -759,6 +779,7 @@ impl Simulation {
                     final_estimate_error_m: estimate_error,
                     states: a.brain.states(),
                     fault: a.fault.clone(),
+                    reason: a.reason.clone(),
                 }
             })
             .collect();

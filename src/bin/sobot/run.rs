@@ -151,7 +151,7 @@ pub(crate) fn run(args: &RunArgs) -> Result<()> {
             s.steps,
             s.sim_time_s,
             s.path_length_m,
-            why(s.fault)
+            why(s.fault.or(s.reason))
         );
         for r in s.robots.iter().flatten() {
             println!(
@@ -161,7 +161,7 @@ pub(crate) fn run(args: &RunArgs) -> Result<()> {
                 r.steps,
                 r.sim_time_s,
                 r.path_length_m,
-                why(r.fault.as_deref())
+                why(r.fault.as_deref().or(r.reason.as_deref()))
             );
         }
         match &args.gif {
