@@ -510,3 +510,31 @@ fn a_round_robot_turns_on_the_spot_where_its_map_check_would_hold_it() {
         assert_eq!(run.outcome, Outcome::Goal, "seed {seed}");
     }
 }
+
+#[test]
+fn a_box_corner_in_the_band_between_the_beams_ahead_is_not_driven_into() {
+    // Khepera IV random maps without noise, at settings next to the
+    // defaults: the 45° beam traced a box's face across the way, closing
+    // in, while the 0° beam passed beside the face's corner and read
+    // something farther on, and the body drove into the corner 1.5 to
+    // 3.5 cm off its axis. Now the beam ahead is taken to read the face
+    // where it would cross, until a beam reads past it short of there.
+    let robot = RobotDescription::khepera_iv();
+    for (seed, key, value) in [
+        (1489, "plan.margin_m", 0.015),
+        (1418, "follow.kp", 4.5),
+        (1467, "guard.horizon_s", 0.3),
+    ] {
+        let map = random_map(seed, &RandomMapSpec::default(), &robot);
+        let mut config = BrainConfig::new(builtin_kind("navigator").unwrap());
+        config.set(key, value).unwrap();
+        let run = Simulation::with_brain(&map, &robot, &config, RunOptions::default())
+            .unwrap()
+            .run(false);
+        assert_ne!(
+            run.outcome,
+            Outcome::Collision,
+            "seed {seed}, {key} = {value}"
+        );
+    }
+}

@@ -36,6 +36,26 @@
 //! itself; a surface that ends before the beam only slows the robot for
 //! the steps its edge is traced.
 //!
+//! A live neighbour ahead that reads *past* where a traced surface would
+//! cross its beam says that the surface ends before the beam, not where.
+//! Between the Khepera IV's beam along its axis and its 45° beams, which
+//! leave the body 5 cm either side of it, lies a band ahead where the
+//! corner of a box goes unseen while its face, crossing the way, is
+//! traced by the 45° beam closing in a centimetre a step; the body then
+//! touched the corner 1.5 to 3.5 cm off its axis (random maps 1489 with
+//! `plan.margin_m=0.015`, 1418 with `follow.kp=4.5`, 1467 with
+//! `guard.horizon_s=0.3`). So when the stretch from the traced hit to
+//! that crossing enters the strip the body sweeps driving straight on,
+//! the neighbour is taken to read the surface at the crossing, as if it
+//! ran on that far ([`GapGuard::ending_in_the_way`]), until a beam that
+//! read something passes through the stretch short of the crossing and
+//! reads past it ([`SEEN_TO_SHARE`]). Without noise it changed no run's
+//! outcome on seeds 0..1500 of either robot (it held the robot back for a
+//! moment in 30 Khepera III runs and 7 Khepera IV ones); over eight
+//! neighbouring settings of the Khepera IV's gains and margins, the
+//! collisions on those seeds fell from 14 to 11 (what is left: a corner
+//! met beside the body in a manoeuvre, between the 45° and 90° beams).
+//!
 //! Pressed at its minimum range, a side sensor is taken by the guard to
 //! touch a wall along the body's flank, which the robot may drive on
 //! beside; a surface converging ahead of it is what the neighbour ahead
@@ -100,6 +120,11 @@ pub(crate) const SEEN_STEPS: u32 = 60;
 pub(crate) const SEEN_FROM_SHARE: f64 = 0.2;
 /// ...and beams that read within this far (m) beyond the stretch.
 pub(crate) const SEEN_MARGIN_M: f64 = 0.005;
+/// A surface taken to end in the way ahead (see the module's notes) is
+/// seen to end short of it by a beam that crossed its stretch no further
+/// than this share of the way to the beam ahead, which itself reads past
+/// the stretch's end.
+pub(crate) const SEEN_TO_SHARE: f64 = 0.9;
 
 /// A traced surface is carried into the beam of a neighbour that has read
 /// nothing for this many steps (1 s at 20 Hz: a dead sensor 2 had read
@@ -211,6 +236,8 @@ pub(crate) struct GapGuard {
     heard_within: Vec<Option<(f64, f64)>>,
     /// The odometry pose at the last [`heard`](Self::heard).
     heard_pose: Option<Pose>,
+    /// Half the width of the strip the body sweeps driving straight on (m).
+    strip_m: f64,
 }
 
 impl GapGuard {
@@ -256,6 +283,7 @@ impl GapGuard {
             front_rangers: front_rangers(robot),
             heard_within: vec![None; robot.rangers.len()],
             heard_pose: None,
+            strip_m: robot.body.iter().map(|p| p[1].abs()).fold(0.0, f64::max),
         }
     }
 
@@ -324,6 +352,59 @@ impl GapGuard {
             let s = (a - from).perp(&ab) / across;
             let r = (a - from).perp(&along) / across;
             (SEEN_FROM_SHARE..=1.0).contains(&r) && s >= 0.0 && s * len < len - SEEN_MARGIN_M
+        })
+    }
+
+    /// How far along sensor `j`'s beam (looking ahead) to take it to read
+    /// the surface sensor `i` traces closing in, when `j` reads past where
+    /// that surface would cross its beam: the surface ends somewhere on
+    /// the stretch from `i`'s hit to that crossing, and the stretch enters
+    /// the strip the body sweeps driving straight on, and no recent beam
+    /// has read past it there (short of the crossing, which `j` itself
+    /// reads past).
+    fn ending_in_the_way(
+        &self,
+        i: usize,
+        j: usize,
+        perception: &Perception,
+        pose: &Pose,
+    ) -> Option<f64> {
+        if self.mounts[j].1.x < AHEAD_COS || self.mounts[i].1.x < TRACER_COS {
+            return None;
+        }
+        let reads = |k: usize| perception.detections.get(k) == Some(&true);
+        if !(reads(i) && reads(j)) {
+            return None;
+        }
+        let hit = perception.obstacle_points[i];
+        let t = self.traced_into(i, hit, pose, j)?;
+        if perception.distances_m[j] <= t + SEEN_MARGIN_M {
+            return None; // it reads the surface itself
+        }
+        let (mount, look) = self.mounts[j];
+        let cross = mount + look * t;
+        let enters = hit.y.abs() > self.strip_m && cross.y.abs() < self.strip_m;
+        let seen = self.seen_across(pose.transform_point(hit), pose.transform_point(cross));
+        (enters && !seen).then_some(t)
+    }
+
+    /// Whether a recent beam that read something passed through the
+    /// stretch from `a` to `b` (odometry frame), short of its end at `b`,
+    /// and read beyond it.
+    fn seen_across(&self, a: Vector2<f64>, b: Vector2<f64>) -> bool {
+        let ab = b - a;
+        self.beams.iter().any(|&(_, _, from, to)| {
+            let along = to - from;
+            let len = along.norm();
+            let across = along.perp(&ab);
+            if across.abs() < 1e-12 || len < 1e-9 {
+                return false;
+            }
+            let s = (a - from).perp(&ab) / across;
+            let r = (a - from).perp(&along) / across;
+            (SEEN_FROM_SHARE..=SEEN_TO_SHARE).contains(&r)
+                && s >= 0.0
+                && s * len < len - SEEN_MARGIN_M
         })
     }
 
@@ -474,6 +555,16 @@ impl GapGuard {
                     continue;
                 }
                 if let Some(t) = self.traced_into(i, hit, pose, j) {
+                    self.guessed |= carry(&mut self.out[j], &self.responses[j], t);
+                }
+            }
+        }
+        // A surface traced closing in on a beam ahead that reads past where
+        // it would cross: it ends somewhere between, perhaps inside the
+        // strip the body sweeps (see the module's notes).
+        for &(a, b) in self.pairs.iter().filter(|_| exact) {
+            for (i, j) in [(a, b), (b, a)] {
+                if let Some(t) = self.ending_in_the_way(i, j, perception, pose) {
                     self.guessed |= carry(&mut self.out[j], &self.responses[j], t);
                 }
             }
@@ -707,6 +798,20 @@ mod tests {
         (readings, perception)
     }
 
+    /// As [`seen_at`], for the Khepera IV.
+    fn k4_seen_at(distances_m: &[Option<f64>]) -> (Vec<u32>, Perception) {
+        let robot = RobotDescription::khepera_iv();
+        let (readings, mut perception) = k4_seeing(distances_m);
+        for (k, s) in robot.sensors.iter().enumerate() {
+            let d = perception.distances_m[k];
+            perception.obstacle_points[k] = Vector2::new(
+                s.x_m + d * s.heading_rad.cos(),
+                s.y_m + d * s.heading_rad.sin(),
+            );
+        }
+        (readings, perception)
+    }
+
     #[test]
     fn a_surface_closing_in_beside_a_silent_sensor_is_carried_into_its_beam() {
         let robot = RobotDescription::khepera_iii();
@@ -746,6 +851,44 @@ mod tests {
         let wide = gaps.readings(&second, &second_seen, &on, true).to_vec();
         assert!(!gaps.guessed(), "{wide:?}");
     }
+    /// Khepera IV: the 45° sensor (2) traces a face across the way, 13 cm
+    /// ahead of the axle and closing in, while the 0° sensor (3) reads
+    /// past it: the face may end anywhere between, inside the strip the
+    /// body sweeps, so sensor 3 is taken to read it where it would cross.
+    /// Not when sensor 3 reads the face itself.
+    #[test]
+    fn a_surface_ending_unseen_in_the_way_ahead_is_carried_into_the_beam_ahead() {
+        let robot = RobotDescription::khepera_iv();
+        let face_x = 0.13;
+        let given = |ahead_m: f64| {
+            let mut gaps = GapGuard::new(&robot);
+            let mut last = (Vec::new(), Vec::new());
+            for x in [0.0, 0.016] {
+                let mut view = [None; 8];
+                view[2] = Some((face_x - x - 0.0495) * core::f64::consts::SQRT_2);
+                view[3] = Some(ahead_m);
+                let (r, p) = k4_seen_at(&view);
+                let out = gaps
+                    .readings(&r, &p, &Pose::new(x, 0.0, 0.0), true)
+                    .to_vec();
+                last = (r, out);
+            }
+            (last, gaps.guessed())
+        };
+        let ((read, out), guessed) = given(0.15);
+        assert!(guessed);
+        let taken = robot.sensors[3].response.distance(out[3]);
+        let crossing = face_x - 0.016 - 0.07;
+        assert!(
+            (taken - crossing).abs() < 0.005,
+            "{taken} m, not {crossing}"
+        );
+        assert_eq!(out[2], read[2]);
+        let ((read, out), guessed) = given(crossing - 0.01);
+        assert!(!guessed);
+        assert_eq!(out, read, "sensor 3 reads the face itself");
+    }
+
     /// Sensor 1 reads a surface 2 cm away as the robot backs up along it
     /// (a wall beside the way, running on into sensor 2's beam): a silent
     /// sensor 2 is given it, unless sensor 1 had read past where that
