@@ -60,6 +60,8 @@ struct Row {
     manoeuvres: u64,
     blocked_plans: u64,
     off_route_plans: u64,
+    /// Where the navigator's time and speed went (its stats).
+    time_use: [u64; 5],
     min_clearance_hint: f64,
 }
 
@@ -268,6 +270,13 @@ fn run_brain(
         manoeuvres,
         blocked_plans,
         off_route_plans,
+        time_use: [
+            stats.turning_ms,
+            stats.manoeuvring_ms,
+            stats.squeezing_ms,
+            stats.slowed_mm,
+            stats.held_back_mm,
+        ],
         min_clearance_hint: world.clearance_below(0, 1.0).unwrap_or(1.0),
     }
 }
@@ -596,6 +605,7 @@ fn main() {
         let mut verdicts = std::collections::BTreeMap::new();
         let (mut plans, mut expansions, mut interventions) = (0u64, 0u64, 0u64);
         let (mut blocked_plans, mut off_route_plans) = (0u64, 0u64);
+        let mut time_use = [0u64; 5];
         for (t, rows) in &results {
             let r = &rows[k];
             *counts.entry(r.outcome).or_insert(0) += 1;
@@ -604,6 +614,9 @@ fn main() {
             plans += r.plans;
             blocked_plans += r.blocked_plans;
             off_route_plans += r.off_route_plans;
+            for (sum, x) in time_use.iter_mut().zip(r.time_use) {
+                *sum += x;
+            }
             expansions += r.expansions;
             interventions += r.interventions;
             if let Some(v) = r.verdict {
@@ -702,6 +715,24 @@ fn main() {
             percentile(&mut times.clone(), 0.5),
             percentile(&mut times.clone(), 0.9)
         );
+        if nav {
+            // What it did with its time, and what its speed lost, as
+            // shares of all its runs' time and of the way its top speed
+            // would have covered in that time.
+            let run_s = steps as f64 * 0.05;
+            let top_m = run_s * robot.max_speed_m_s;
+            let [turning, manoeuvring, squeezing, slowed, held] =
+                time_use.map(|x| x as f64 / 1000.0);
+            println!(
+                "  time: turning on the spot {:.1}%, manoeuvring {:.1}%, squeezing {:.1}% of {run_s:.0} s; \
+                 the way lost from {top_m:.0} m at top speed: to the follower's slowing {:.1}%, to the checks {:.1}%",
+                100.0 * turning / run_s,
+                100.0 * manoeuvring / run_s,
+                100.0 * squeezing / run_s,
+                100.0 * slowed / top_m,
+                100.0 * held / top_m,
+            );
+        }
     }
     if brains.len() == 2 {
         let mut nav_t = Vec::new();

@@ -538,3 +538,49 @@ fn a_box_corner_in_the_band_between_the_beams_ahead_is_not_driven_into() {
         );
     }
 }
+
+#[test]
+fn the_stats_say_where_the_time_went() {
+    // On `seed_0000` the navigator turns on the spot at the corners of its
+    // route and is slowed by heading errors; the shares it reports are
+    // parts of its run: the times within the run's time, the way its
+    // speed lost within what its top speed would have covered.
+    let robot = RobotDescription::khepera_iii();
+    let map = Map::load(Path::new(ROOT).join("maps/seed_0000.toml")).unwrap();
+    let start = Pose::new(map.start[0], map.start[1], map.start[2]);
+    let setup = BrainSetup {
+        robot: &robot,
+        start,
+        goal: map.goal,
+    };
+    let mut world = World::with_obstacles(&map.obstacles).unwrap();
+    world.add_robot(robot.clone(), start).unwrap();
+    world.refresh();
+    let mut brain = Navigator::guarded(&setup, NavigatorSettings::default());
+    let mut steps = 0u64;
+    for _ in 0..2400 {
+        world.step(0.05);
+        steps += 1;
+        let report = brain
+            .step(&mut AnyRobot(world.robot_mut(0).unwrap()), 0.05)
+            .unwrap();
+        if report.status != Status::Driving {
+            break;
+        }
+    }
+    let stats = brain.inner().stats();
+    let run_ms = steps * 50;
+    let spent = stats.turning_ms + stats.manoeuvring_ms;
+    assert!(
+        stats.turning_ms > 0 && spent <= run_ms,
+        "{stats:?}, {run_ms} ms"
+    );
+    assert!(stats.squeezing_ms <= run_ms - spent, "{stats:?}");
+    let top_mm = (run_ms as f64 * robot.max_speed_m_s) as u64;
+    let driven_mm = (brain.inner().driven_m() * 1000.0) as u64;
+    assert!(stats.slowed_mm > 0, "{stats:?}");
+    assert!(
+        stats.slowed_mm + stats.held_back_mm + driven_mm <= top_mm + 5,
+        "{stats:?}: driven {driven_mm} mm of {top_mm}"
+    );
+}

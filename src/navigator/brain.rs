@@ -119,6 +119,30 @@ pub struct NavigatorStats {
     pub blocked_plans: u64,
     /// Plans made because the robot was off its route.
     pub off_route_plans: u64,
+    /// Where its time went: turning on the spot towards its waypoint (ms).
+    pub turning_ms: u64,
+    /// ...in manoeuvres (slides, the fan of commands when held back, the
+    /// look round a cramped start: ms).
+    pub manoeuvring_ms: u64,
+    /// ...following a route through a squeeze, at the squeeze speed (ms).
+    pub squeezing_ms: u64,
+    /// The way it would have driven more at its top speed, following its
+    /// route, but for the follower slowing for heading errors, squeezes
+    /// and waypoints where it stops to turn (mm).
+    pub slowed_mm: u64,
+    /// The way the clearance checks (the guard's and the map's) cut from
+    /// the follower's commands (mm).
+    pub held_back_mm: u64,
+}
+
+/// Where the navigator's time went, as [`NavigatorStats`] reports it (s, m).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct TimeUse {
+    turning_s: f64,
+    manoeuvring_s: f64,
+    squeezing_s: f64,
+    slowed_m: f64,
+    held_back_m: f64,
 }
 
 /// The navigator: maps what its sensors see, plans a route to the goal
@@ -208,6 +232,7 @@ pub struct NavigatorBrain {
     /// How many times it forgot the places it got stuck and tried again
     /// (see `termination.retries`).
     retried: u32,
+    time_use: TimeUse,
     driven_m: f64,
     last_position: Vector2<f64>,
     /// The last steering direction (robot frame).
@@ -339,6 +364,7 @@ impl NavigatorBrain {
             state: NavState::Direct,
             verdict: None,
             retried: 0,
+            time_use: TimeUse::default(),
             driven_m: 0.0,
             last_position: start,
             heading: Vector2::zeros(),
@@ -394,6 +420,11 @@ impl NavigatorBrain {
             manoeuvres: self.manoeuvres,
             blocked_plans: self.blocked_plans,
             off_route_plans: self.off_route_plans,
+            turning_ms: (self.time_use.turning_s * 1000.0).round() as u64,
+            manoeuvring_ms: (self.time_use.manoeuvring_s * 1000.0).round() as u64,
+            squeezing_ms: (self.time_use.squeezing_s * 1000.0).round() as u64,
+            slowed_mm: (self.time_use.slowed_m * 1000.0).round() as u64,
+            held_back_mm: (self.time_use.held_back_m * 1000.0).round() as u64,
         }
     }
 
@@ -1107,6 +1138,17 @@ impl Brain for NavigatorBrain {
             // What a silent sensor is taken to read holds the command back
             // here, before the outer guard, which sees the readings as they are.
             command = self.guard.limit(command).0;
+        }
+        let used = &mut self.time_use;
+        if manoeuvring {
+            used.manoeuvring_s += dt_s;
+        } else if steering.turning {
+            used.turning_s += dt_s;
+        } else {
+            let asked = steering.command.v_m_s;
+            used.slowed_m += (self.follower.v_max - asked).max(0.0) * dt_s;
+            used.held_back_m += (asked - command.v_m_s).max(0.0) * dt_s;
+            used.squeezing_s += if careful.is_some() { dt_s } else { 0.0 };
         }
         let rates = self.follower.wheel_rates(command);
         if !(rates[0].is_finite() && rates[1].is_finite()) {
