@@ -34,18 +34,8 @@ enum End {
 /// check, brain step) for at most 120 s; how it ended, when, and the true
 /// path.
 fn drive(map: &Map) -> (End, f64, Vec<Pose>) {
-    let robot = RobotDescription::khepera_iii();
-    let start = Pose::new(map.start[0], map.start[1], map.start[2]);
-    let setup = BrainSetup {
-        robot: &robot,
-        start,
-        goal: map.goal,
-    };
-    let mut world = World::with_obstacles(&map.obstacles).unwrap();
-    world.add_robot(robot.clone(), start).unwrap();
-    world.refresh();
-    let mut brain = Navigator::guarded(&setup, NavigatorSettings::default());
-    let mut path = vec![start];
+    let (mut world, mut brain) = start_on(map);
+    let mut path = vec![world.robots()[0].pose()];
     for step in 1..=2400 {
         world.step(0.05);
         let t = step as f64 * 0.05;
@@ -63,6 +53,25 @@ fn drive(map: &Map) -> (End, f64, Vec<Pose>) {
         }
     }
     (End::Timeout, 120.0, path)
+}
+
+/// A Khepera III at `map`'s start in a world of its obstacles, and the
+/// navigator (guarded, default settings) to drive it.
+fn start_on(map: &Map) -> (World, Guarded<sobot::navigator::NavigatorBrain>) {
+    let robot = RobotDescription::khepera_iii();
+    let start = Pose::new(map.start[0], map.start[1], map.start[2]);
+    let setup = BrainSetup {
+        robot: &robot,
+        start,
+        goal: map.goal,
+    };
+    let mut world = World::with_obstacles(&map.obstacles).unwrap();
+    world.add_robot(robot.clone(), start).unwrap();
+    world.refresh();
+    (
+        world,
+        Navigator::guarded(&setup, NavigatorSettings::default()),
+    )
 }
 
 /// The brain `config` drives `robot` on random map `seed` under the
@@ -547,16 +556,7 @@ fn the_stats_say_where_the_time_went() {
     // speed lost within what its top speed would have covered.
     let robot = RobotDescription::khepera_iii();
     let map = Map::load(Path::new(ROOT).join("maps/seed_0000.toml")).unwrap();
-    let start = Pose::new(map.start[0], map.start[1], map.start[2]);
-    let setup = BrainSetup {
-        robot: &robot,
-        start,
-        goal: map.goal,
-    };
-    let mut world = World::with_obstacles(&map.obstacles).unwrap();
-    world.add_robot(robot.clone(), start).unwrap();
-    world.refresh();
-    let mut brain = Navigator::guarded(&setup, NavigatorSettings::default());
+    let (mut world, mut brain) = start_on(&map);
     let mut steps = 0u64;
     for _ in 0..2400 {
         world.step(0.05);

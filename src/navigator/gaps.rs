@@ -786,22 +786,21 @@ mod tests {
     /// Khepera III readings with `distances_m`, their points where the
     /// sensors put them.
     fn seen_at(distances_m: &[Option<f64>]) -> (Vec<u32>, Perception) {
-        let robot = RobotDescription::khepera_iii();
-        let (readings, mut perception) = seeing(distances_m);
-        for (k, s) in robot.sensors.iter().enumerate() {
-            let d = perception.distances_m[k];
-            perception.obstacle_points[k] = Vector2::new(
-                s.x_m + d * s.heading_rad.cos(),
-                s.y_m + d * s.heading_rad.sin(),
-            );
-        }
-        (readings, perception)
+        robot_seen_at(&RobotDescription::khepera_iii(), distances_m)
     }
 
     /// As [`seen_at`], for the Khepera IV.
     fn k4_seen_at(distances_m: &[Option<f64>]) -> (Vec<u32>, Perception) {
-        let robot = RobotDescription::khepera_iv();
-        let (readings, mut perception) = k4_seeing(distances_m);
+        robot_seen_at(&RobotDescription::khepera_iv(), distances_m)
+    }
+
+    /// `robot`'s readings with `distances_m`, their points where its
+    /// sensors put them.
+    fn robot_seen_at(
+        robot: &RobotDescription,
+        distances_m: &[Option<f64>],
+    ) -> (Vec<u32>, Perception) {
+        let (readings, mut perception) = robot_seeing(robot, distances_m);
         for (k, s) in robot.sensors.iter().enumerate() {
             let d = perception.distances_m[k];
             perception.obstacle_points[k] = Vector2::new(
