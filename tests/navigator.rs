@@ -58,7 +58,20 @@ fn drive(map: &Map) -> (End, f64, Vec<Pose>) {
 /// A Khepera III at `map`'s start in a world of its obstacles, and the
 /// navigator (guarded, default settings) to drive it.
 fn start_on(map: &Map) -> (World, Guarded<sobot::navigator::NavigatorBrain>) {
-    let robot = RobotDescription::khepera_iii();
+    start_with(
+        map,
+        RobotDescription::khepera_iii(),
+        NavigatorSettings::default(),
+    )
+}
+
+/// `robot` at `map`'s start in a world of its obstacles, and the
+/// navigator (guarded, with `settings`) to drive it.
+fn start_with(
+    map: &Map,
+    robot: RobotDescription,
+    settings: NavigatorSettings,
+) -> (World, Guarded<sobot::navigator::NavigatorBrain>) {
     let start = Pose::new(map.start[0], map.start[1], map.start[2]);
     let setup = BrainSetup {
         robot: &robot,
@@ -68,10 +81,7 @@ fn start_on(map: &Map) -> (World, Guarded<sobot::navigator::NavigatorBrain>) {
     let mut world = World::with_obstacles(&map.obstacles).unwrap();
     world.add_robot(robot.clone(), start).unwrap();
     world.refresh();
-    (
-        world,
-        Navigator::guarded(&setup, NavigatorSettings::default()),
-    )
+    (world, Navigator::guarded(&setup, settings))
 }
 
 /// The brain `config` drives `robot` on random map `seed` under the
@@ -318,20 +328,11 @@ fn mapped_ahead(
         "start = [0.0, 0.0, 0.0]\ngoal = [2.0, 0.0]\n{}",
         rect(0.55, 0.0, 0.1, 1.0)
     ));
-    let start = Pose::new(0.0, 0.0, 0.0);
-    let setup = BrainSetup {
-        robot: &robot,
-        start,
-        goal: map.goal,
-    };
-    let mut world = World::with_obstacles(&map.obstacles).unwrap();
-    world.add_robot(robot.clone(), start).unwrap();
-    world.refresh();
     let settings = NavigatorSettings {
         sonar_trust_m,
         ..NavigatorSettings::default()
     };
-    let mut brain = Navigator::guarded(&setup, settings);
+    let (mut world, mut brain) = start_with(&map, robot, settings);
     for _ in 0..3 {
         world.step(0.05);
         let sim = world.robot_mut(0).unwrap();
