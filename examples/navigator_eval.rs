@@ -17,6 +17,12 @@
 //! `--fault KIND` adds to every map's noise one fault of that kind: sensor
 //! `seed mod sensors` fails at `2 + seed mod 20` s (a sensor failing in
 //! the middle of a run).
+//!
+//! For the navigator it also prints where its time went (turning on the
+//! spot, manoeuvring, squeezing, as shares of all its runs' time) and what
+//! its speed lost (to the follower's slowing and to the clearance checks,
+//! as shares of the way its top speed would have covered): its
+//! [`NavigatorStats`](sobot::navigator::NavigatorStats).
 
 use rayon::prelude::*;
 use sobot::brain::{AnyRangingRobot, Brain, BrainConfig, BrainSetup, Status};
