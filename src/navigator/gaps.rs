@@ -337,9 +337,23 @@ impl GapGuard {
     /// something passed through the stretch from `a` to `b` (odometry
     /// frame) and read beyond it.
     fn seen_through(&self, a: Vector2<f64>, b: Vector2<f64>, j: usize) -> bool {
+        self.seen_past(a, b, Some(j), 1.0)
+    }
+
+    /// Whether a recent beam (of a sensor other than `except`) that read
+    /// something passed through the stretch from `a` to `b` (odometry
+    /// frame), from [`SEEN_FROM_SHARE`] of the way to `to_share` of it,
+    /// and read beyond it.
+    fn seen_past(
+        &self,
+        a: Vector2<f64>,
+        b: Vector2<f64>,
+        except: Option<usize>,
+        to_share: f64,
+    ) -> bool {
         let ab = b - a;
         self.beams.iter().any(|&(_, k, from, to)| {
-            if k == j {
+            if Some(k) == except {
                 return false;
             }
             let along = to - from;
@@ -351,7 +365,7 @@ impl GapGuard {
             // from + s·along = a + r·ab, solved for s and r.
             let s = (a - from).perp(&ab) / across;
             let r = (a - from).perp(&along) / across;
-            (SEEN_FROM_SHARE..=1.0).contains(&r) && s >= 0.0 && s * len < len - SEEN_MARGIN_M
+            (SEEN_FROM_SHARE..=to_share).contains(&r) && s >= 0.0 && s * len < len - SEEN_MARGIN_M
         })
     }
 
@@ -384,28 +398,9 @@ impl GapGuard {
         let (mount, look) = self.mounts[j];
         let cross = mount + look * t;
         let enters = hit.y.abs() > self.strip_m && cross.y.abs() < self.strip_m;
-        let seen = self.seen_across(pose.transform_point(hit), pose.transform_point(cross));
+        let (a, b) = (pose.transform_point(hit), pose.transform_point(cross));
+        let seen = self.seen_past(a, b, None, SEEN_TO_SHARE);
         (enters && !seen).then_some(t)
-    }
-
-    /// Whether a recent beam that read something passed through the
-    /// stretch from `a` to `b` (odometry frame), short of its end at `b`,
-    /// and read beyond it.
-    fn seen_across(&self, a: Vector2<f64>, b: Vector2<f64>) -> bool {
-        let ab = b - a;
-        self.beams.iter().any(|&(_, _, from, to)| {
-            let along = to - from;
-            let len = along.norm();
-            let across = along.perp(&ab);
-            if across.abs() < 1e-12 || len < 1e-9 {
-                return false;
-            }
-            let s = (a - from).perp(&ab) / across;
-            let r = (a - from).perp(&along) / across;
-            (SEEN_FROM_SHARE..=SEEN_TO_SHARE).contains(&r)
-                && s >= 0.0
-                && s * len < len - SEEN_MARGIN_M
-        })
     }
 
     /// How far along sensor `j`'s beam the surface through sensor `i`'s
