@@ -396,8 +396,34 @@ fn legend_height(result: &RunResult, snapshot: Option<&Snapshot>) -> f32 {
 }
 
 /// The title, on one line when it fits in `max_chars`, else the map's name
-/// and the run's numbers on two (each cut to fit).
+/// and the run's numbers on two (each cut to fit); then, for a run that
+/// ended `unreachable` with a reason, why (wrapped at spaces onto at most
+/// two lines, the second cut to fit).
 fn title_lines(map: &Map, result: &RunResult, max_chars: usize) -> Vec<String> {
+    let mut lines = name_and_numbers(map, result, max_chars);
+    if let Some(why) = result.summary().reason {
+        let text = format!("why: {}", ascii(why));
+        let mut first = String::new();
+        let mut rest = text.as_str();
+        for (at, _) in text.match_indices(' ') {
+            if at > max_chars {
+                break;
+            }
+            first = text[..at].to_string();
+            rest = text[at + 1..].trim_start();
+        }
+        if text.chars().count() <= max_chars || first.is_empty() {
+            lines.push(truncate(&text, max_chars));
+        } else {
+            lines.push(first);
+            lines.push(truncate(rest, max_chars));
+        }
+    }
+    lines
+}
+
+/// The title's map name and run numbers, on one line or two.
+fn name_and_numbers(map: &Map, result: &RunResult, max_chars: usize) -> Vec<String> {
     let name = if result.map_name.is_empty() {
         map.display_name()
     } else {

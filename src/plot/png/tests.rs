@@ -207,6 +207,38 @@ fn long_names_wrap_and_truncate() {
     decode(&render_run_png(&map, &robot, &result).unwrap());
 }
 
+#[test]
+fn a_run_that_gave_up_says_why_under_the_title() {
+    let (map, robot, mut result) = maze_run();
+    assert_eq!(
+        title_lines(&map, &result, 200).len(),
+        1,
+        "a goal has no reason"
+    );
+    result.outcome = crate::sim::Outcome::Unreachable;
+    result.robots[0].outcome = crate::sim::Outcome::Unreachable;
+    result.robots[0].reason =
+        Some("no route: mapped obstacles enclose the robot or the goal".into());
+    let lines = title_lines(&map, &result, 200);
+    assert_eq!(lines.len(), 2);
+    assert_eq!(
+        lines[1],
+        "why: no route: mapped obstacles enclose the robot or the goal"
+    );
+    let wrapped = title_lines(&map, &result, 40);
+    assert_eq!(
+        wrapped[wrapped.len() - 2..],
+        [
+            "why: no route: mapped obstacles enclose",
+            "the robot or the goal"
+        ],
+        "{wrapped:?}"
+    );
+    let cut = title_lines(&map, &result, 20);
+    assert!(cut.iter().all(|l| l.chars().count() <= 20), "{cut:?}");
+    decode(&render_run_png(&map, &robot, &result).unwrap());
+}
+
 /// Two robots on maps/a.toml, one above the other, with their own goals.
 pub(crate) fn two_robots() -> (Map, RobotDescription, RunResult) {
     use crate::sim::{RobotSpec, Simulation};
