@@ -227,7 +227,7 @@ impl ClearanceGuard {
             })
             .collect();
         let neighbours = neighbouring_sensors(robot);
-        let width = robot.body.iter().map(|p| p[1].abs()).fold(0.0, f64::max) * 2.0;
+        let width = robot.half_width_m() * 2.0;
         ClearanceGuard {
             settings,
             neighbours,

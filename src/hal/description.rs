@@ -212,6 +212,12 @@ impl RobotDescription {
             .fold(0.0, f64::max)
     }
 
+    /// Half the body's width across its direction of travel: the largest
+    /// sideways distance of any body vertex from the robot's centre line (m).
+    pub fn half_width_m(&self) -> f64 {
+        self.body.iter().map(|p| p[1].abs()).fold(0.0, f64::max)
+    }
+
     /// The radius of the body when it is round: when the outline is
     /// exactly [`round_body`] of its first corner's distance.
     pub fn round_body_radius_m(&self) -> Option<f64> {

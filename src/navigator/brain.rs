@@ -266,7 +266,7 @@ impl NavigatorBrain {
         let round_body = robot.round_body_radius_m().is_some();
         // The narrowest the body can drive through, lined up: its half
         // width across its direction of travel, plus a margin.
-        let half_width = robot.body.iter().map(|p| p[1].abs()).fold(0.0, f64::max);
+        let half_width = robot.half_width_m();
         let squeeze_radius = (half_width + s.squeeze_margin_m).clamp(tight_radius, plan_radius);
         let up = |m: f64| (m * 1000.0).ceil().clamp(0.0, 254.0) as u8;
         let (plan_mm, soft_mm, squeeze_mm) = (up(plan_radius), up(soft), up(squeeze_radius));

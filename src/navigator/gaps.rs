@@ -283,7 +283,7 @@ impl GapGuard {
             front_rangers: front_rangers(robot),
             heard_within: vec![None; robot.rangers.len()],
             heard_pose: None,
-            strip_m: robot.body.iter().map(|p| p[1].abs()).fold(0.0, f64::max),
+            strip_m: robot.half_width_m(),
         }
     }
 
@@ -673,7 +673,7 @@ fn carry(out: &mut u32, response: &SensorResponse, distance_m: f64) -> bool {
 /// axis, within its cone: what such a ranger hears at its minimum range,
 /// the body touches driving straight on.
 fn front_rangers(robot: &RobotDescription) -> Vec<(usize, f64, usize)> {
-    let half_band = robot.body.iter().map(|p| p[1].abs()).fold(0.0, f64::max);
+    let half_band = robot.half_width_m();
     robot
         .rangers
         .iter()
