@@ -370,12 +370,12 @@ impl GapGuard {
     }
 
     /// How far along sensor `j`'s beam (looking ahead) to take it to read
-    /// the surface sensor `i` traces closing in, when `j` reads past where
-    /// that surface would cross its beam: the surface ends somewhere on
-    /// the stretch from `i`'s hit to that crossing, and the stretch enters
-    /// the strip the body sweeps driving straight on, and no recent beam
-    /// has read past it there (short of the crossing, which `j` itself
-    /// reads past).
+    /// the surface sensor `i` (a tracer) traces closing in, when `j` reads
+    /// past where that surface would cross its beam: the surface ends
+    /// somewhere on the stretch from `i`'s hit to that crossing, and the
+    /// stretch enters the strip the body sweeps driving straight on, and
+    /// no recent beam has read past it there (short of the crossing,
+    /// which `j` itself reads past).
     fn ending_in_the_way(
         &self,
         i: usize,
@@ -383,9 +383,6 @@ impl GapGuard {
         perception: &Perception,
         pose: &Pose,
     ) -> Option<f64> {
-        if self.mounts[j].1.x < AHEAD_COS || self.mounts[i].1.x < TRACER_COS {
-            return None;
-        }
         let reads = |k: usize| perception.detections.get(k) == Some(&true);
         if !(reads(i) && reads(j)) {
             return None;
@@ -546,20 +543,16 @@ impl GapGuard {
                 let hit = perception.obstacle_points[i];
                 let silent_j = perception.detections.get(j) == Some(&false)
                     && self.silent[j] >= TRACE_SILENT_STEPS;
-                if !(silent_j && perception.detections.get(i) == Some(&true)) {
-                    continue;
-                }
-                if let Some(t) = self.traced_into(i, hit, pose, j) {
-                    self.guessed |= carry(&mut self.out[j], &self.responses[j], t);
-                }
-            }
-        }
-        // A surface traced closing in on a beam ahead that reads past where
-        // it would cross: it ends somewhere between, perhaps inside the
-        // strip the body sweeps (see the module's notes).
-        for &(a, b) in self.pairs.iter().filter(|_| exact) {
-            for (i, j) in [(a, b), (b, a)] {
-                if let Some(t) = self.ending_in_the_way(i, j, perception, pose) {
+                // Into a silent beam, where the surface crosses it; or, for
+                // a beam that reads past where it would cross, there too
+                // while it may end inside the strip the body sweeps (see
+                // the module's notes).
+                let taken = if silent_j && perception.detections.get(i) == Some(&true) {
+                    self.traced_into(i, hit, pose, j)
+                } else {
+                    self.ending_in_the_way(i, j, perception, pose)
+                };
+                if let Some(t) = taken {
                     self.guessed |= carry(&mut self.out[j], &self.responses[j], t);
                 }
             }
