@@ -307,12 +307,19 @@ impl RunResult {
             sim_time_s: self.sim_time_s,
             path_length_m: self.path_length_m,
             fault: self.robots.iter().find_map(|r| r.fault.as_deref()),
-            reason: (self.outcome == Outcome::Unreachable)
-                .then(|| self.robots.iter().find_map(|r| r.reason.as_deref()))
-                .flatten(),
+            reason: self.unreachable_reason(),
             robots,
             brain: self.brain.clone(),
         }
+    }
+
+    /// Why the run ended `unreachable`, when a brain said: with several
+    /// robots, the first that gave up with a reason; `None` for any other
+    /// outcome.
+    pub fn unreachable_reason(&self) -> Option<&str> {
+        (self.outcome == Outcome::Unreachable)
+            .then(|| self.robots.iter().find_map(|r| r.reason.as_deref()))
+            .flatten()
     }
 
     /// The samples of one robot, in step order.

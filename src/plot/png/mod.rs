@@ -401,7 +401,7 @@ fn legend_height(result: &RunResult, snapshot: Option<&Snapshot>) -> f32 {
 /// two lines, the second cut to fit).
 fn title_lines(map: &Map, result: &RunResult, max_chars: usize) -> Vec<String> {
     let mut lines = name_and_numbers(map, result, max_chars);
-    if let Some(why) = result.summary().reason {
+    if let Some(why) = result.unreachable_reason() {
         let text = format!("why: {}", ascii(why));
         let mut first = String::new();
         let mut rest = text.as_str();
