@@ -87,10 +87,25 @@ fn start_with(
 /// The brain `config` drives `robot` on random map `seed` under the
 /// `realistic` noise.
 fn run_noisy(seed: u64, robot: &RobotDescription, config: &BrainConfig) -> RunResult {
+    run_noisy_seeded(seed, 0, robot, config)
+}
+
+/// [`run_noisy`], the noise's streams seeded with `noise_seed`
+/// (`--noise-seed`).
+fn run_noisy_seeded(
+    seed: u64,
+    noise_seed: u64,
+    robot: &RobotDescription,
+    config: &BrainConfig,
+) -> RunResult {
     let map = random_map(seed, &RandomMapSpec::default(), robot);
+    let noise = sobot::noise::NoiseConfig {
+        seed: noise_seed,
+        ..sobot::noise::NoiseConfig::realistic()
+    };
     Simulation::with_brain(&map, robot, config, RunOptions::default())
         .unwrap()
-        .with_noise(&sobot::noise::NoiseConfig::realistic())
+        .with_noise(&noise)
         .unwrap()
         .run(false)
 }
@@ -517,6 +532,24 @@ fn a_round_robot_turns_on_the_spot_where_its_map_check_would_hold_it() {
     let config = BrainConfig::new(builtin_kind("navigator").unwrap());
     for seed in [172, 452] {
         let run = run_noisy(seed, &robot, &config);
+        assert_eq!(run.outcome, Outcome::Goal, "seed {seed}");
+    }
+}
+
+#[test]
+fn a_khepera_iv_under_noise_keeps_its_routes_as_far_out_as_its_sensors_can_tell() {
+    // Khepera IV random maps 530 and 199 under the `realistic` noise (noise
+    // seeds 5 and 7): rounding the end of a bar it had driven along, the
+    // robot swung its side into the bar's corner, which lay between its
+    // 45° and 90° beams, at 21.1 s and 11.4 s. Its response is flat near
+    // its top: under that noise a reading cannot tell touching from 3 cm
+    // out, so its routes, kept 2 cm beyond the body from what it mapped,
+    // led where its sensors could not measure the gap. Keeping them as
+    // far out as the sensors can tell, it reaches the goal on both.
+    let robot = RobotDescription::khepera_iv();
+    let config = BrainConfig::new(builtin_kind("navigator").unwrap());
+    for (seed, noise_seed) in [(530, 5), (199, 7)] {
+        let run = run_noisy_seeded(seed, noise_seed, &robot, &config);
         assert_eq!(run.outcome, Outcome::Goal, "seed {seed}");
     }
 }

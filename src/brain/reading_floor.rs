@@ -50,6 +50,11 @@ const SAME_SHARE_RATE: f64 = 0.002;
 /// pairs repeat exactly.
 pub(crate) const NOISY_BELOW_SAME_SHARE: f64 = 0.6;
 
+/// Quiet pairs after which [`ReadingFloor::measured_noisy`] trusts the
+/// share of repeats (a plain mean over them: 50 to 100 steps of a robot's
+/// quiet sensors).
+const SETTLED_PAIRS: u64 = 500;
+
 /// The trackers' steps are the estimate over this (a quarter count at
 /// least): small enough that neither wanders far from what it tracks.
 /// With a sixteenth, the noise estimate dipped to a third of the truth
@@ -163,6 +168,14 @@ impl ReadingFloor {
     /// The spread of successive quiet readings, as a noise width (counts).
     fn spread(&self) -> f64 {
         self.diff_q75 / CLAMPED_DIFF_Q75
+    }
+
+    /// Whether the readings are noisy, by [`SETTLED_PAIRS`] quiet pairs
+    /// at least: what [`ReadingFloor::noisy`] says from the first step on
+    /// rests on the declared expected noise at first, and on a handful of
+    /// pairs soon after (a surface coming into range makes a pair differ).
+    pub fn measured_noisy(&self) -> bool {
+        self.pairs >= SETTLED_PAIRS && self.noisy()
     }
 
     /// Whether the readings are noisy: fewer than [`NOISY_BELOW_SAME_SHARE`]

@@ -241,6 +241,10 @@ pub struct NavigatorBrain {
     plan_radius_m: f64,
     tight_radius_m: f64,
     prefer_mm: u8,
+    /// The body's circumscribed radius (m).
+    body_radius_m: f64,
+    /// The cost tables' radii as built (mm): squeeze, tight, soft.
+    radii_mm: [u8; 3],
     replans: u64,
     tight_searches: u64,
     recentres: u64,
@@ -372,6 +376,8 @@ impl NavigatorBrain {
             plan_radius_m: plan_mm as f64 / 1000.0,
             tight_radius_m: tight_mm as f64 / 1000.0,
             prefer_mm: up(plan_radius + s.prefer_clearance_m).max(plan_mm),
+            body_radius_m: body,
+            radii_mm: [squeeze_mm, tight_mm, soft_mm],
             replans: 0,
             tight_searches: 0,
             recentres: 0,
@@ -465,6 +471,37 @@ impl NavigatorBrain {
             *hit &= d <= trust;
         }
         Ok(())
+    }
+
+    /// Under noise, widens the planning radius to the body's radius plus
+    /// what its sensors cannot tell from touching (see
+    /// [`IrInterpretation::touch_span_widest_m`]), where that is more
+    /// than the body's radius plus `plan.margin_m`: a route then keeps the
+    /// body as far from what is mapped as its sensors can still measure.
+    /// It only ever widens (so that every cost only rises, and what the
+    /// searches learned of costs to the goal stays a lower bound), and
+    /// never beyond the soft band's outer edge, out to which the map
+    /// holds clearances.
+    fn widen_for_noise(&mut self) {
+        let span = self.sensing.touch_span_widest_m();
+        let [squeeze_mm, tight_mm, soft_mm] = self.radii_mm;
+        let wanted = ((self.body_radius_m + span) * 1000.0)
+            .ceil()
+            .clamp(0.0, soft_mm as f64) as u8;
+        let plan_mm = (self.plan_radius_m * 1000.0).round() as u8;
+        if wanted <= plan_mm {
+            return;
+        }
+        let s = &self.settings;
+        self.normal = CostTable::new(squeeze_mm, wanted, soft_mm, s.soft_weight, s.tight_penalty)
+            .with_echo(s.echo_weight);
+        self.tight = CostTable::new(tight_mm, wanted, soft_mm, s.soft_weight, s.tight_penalty);
+        self.plan_radius_m = wanted as f64 / 1000.0;
+        let prefer = ((self.plan_radius_m + s.prefer_clearance_m) * 1000.0)
+            .ceil()
+            .clamp(0.0, 254.0) as u8;
+        self.prefer_mm = prefer.max(wanted);
+        self.plan.clear();
     }
 
     /// Plans a route from `here`: keeping the planning radius where there
@@ -817,6 +854,7 @@ impl Brain for NavigatorBrain {
             let _ = robot.set_wheel_drive_rates(0.0, 0.0);
             return Err(e);
         }
+        self.widen_for_noise();
         let pose = self.odometry.pose;
         if self.settings.fault_monitor >= 0.5 {
             if let Some(i) = self.vanish.check(&pose, &self.perception) {

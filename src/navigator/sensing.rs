@@ -215,6 +215,13 @@ impl IrInterpretation {
     /// `sd` (counts): a reading [`TOUCH_WIDTHS`] short of touching decodes
     /// to [`TOUCH_SPAN_M`] or less beyond the minimum range.
     fn steep_at_top(&self, i: usize, sd: f64) -> bool {
+        self.touch_span_m(i, sd) <= TOUCH_SPAN_M
+    }
+
+    /// How far beyond sensor `i`'s minimum range a reading
+    /// [`TOUCH_WIDTHS`] short of touching decodes, under noise `sd`
+    /// (counts): the distances it cannot tell from touching (m).
+    fn touch_span_m(&self, i: usize, sd: f64) -> f64 {
         let touching = self.touching[i];
         let band = TOUCH_WIDTHS * sd;
         let (lo, hi) = (
@@ -230,7 +237,20 @@ impl IrInterpretation {
             .round()
             .clamp(lo as f64, hi as f64);
         let (response, min_range) = &self.responses[i];
-        response.distance(edge as u32) - min_range <= TOUCH_SPAN_M
+        response.distance(edge as u32) - min_range
+    }
+
+    /// The widest span, over the sensors, of distances beyond the minimum
+    /// range that a reading cannot tell from touching under the noise
+    /// measured so far (m; 0 while the readings are exact).
+    pub fn touch_span_widest_m(&self) -> f64 {
+        let sd = self.floor.noise_sd();
+        if sd == 0.0 || !self.floor.measured_noisy() {
+            return 0.0;
+        }
+        (0..self.touching.len())
+            .map(|i| self.touch_span_m(i, sd))
+            .fold(0.0, f64::max)
     }
 
     /// Whether `r` lies between sensor `i`'s floor and ceiling (an
@@ -256,6 +276,45 @@ mod tests {
 
     fn interpretation(expected_sd: f64) -> IrInterpretation {
         IrInterpretation::new(&RobotDescription::khepera_iii().sensors, expected_sd)
+    }
+
+    #[test]
+    fn a_flat_top_cannot_tell_centimetres_from_touching_under_noise_a_steep_one_millimetres() {
+        // Under the `realistic` noise (1/60 of each sensor's span): the
+        // Khepera IV's response within 3 % of its top from 0 to 3 cm, the
+        // Khepera III's steep above its 2 cm minimum range.
+        let span = |robot: RobotDescription| {
+            let s = IrInterpretation::new(&robot.sensors, 1.0 / 60.0);
+            let sd = s.touching[0].abs_diff(s.nothing[0]) as f64 / 60.0;
+            s.touch_span_m(0, sd)
+        };
+        let (k3, k4) = (
+            span(RobotDescription::khepera_iii()),
+            span(RobotDescription::khepera_iv()),
+        );
+        assert!((0.001..0.003).contains(&k3), "{k3}");
+        assert!((0.025..0.035).contains(&k4), "{k4}");
+    }
+
+    #[test]
+    fn the_touching_span_counts_only_once_the_noise_is_measured() {
+        let mut s = interpretation(1.0 / 60.0);
+        assert_eq!(s.touch_span_widest_m(), 0.0, "not before a reading");
+        for _ in 0..100 {
+            s.interpret(&mut [18; 9]);
+        }
+        assert_eq!(s.touch_span_widest_m(), 0.0, "exact readings");
+        let mut noisy = interpretation(1.0 / 60.0);
+        let mut x: u32 = 7;
+        for _ in 0..100 {
+            let mut r = [0u32; 9];
+            for v in r.iter_mut() {
+                x = x.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                *v = 18 + (x >> 16) % 130;
+            }
+            noisy.interpret(&mut r);
+        }
+        assert!(noisy.touch_span_widest_m() > 0.0);
     }
 
     #[test]
