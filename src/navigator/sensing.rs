@@ -57,7 +57,10 @@
 //! under realistic noise: it backed or drove into a wall beside it). So
 //! while it drives out of its start, a reading within [`START_TOUCH_WIDTHS`]
 //! of touching is touching on such a response too; the robot then turns
-//! out instead, which a round body may do on the spot.
+//! out instead, which a round body may do on the spot. On a steep
+//! response the band is wider there, [`START_TOUCH_WIDTHS_STEEP`]: a
+//! Khepera III wedged at its start backed into walls that a sensor with
+//! a gain two standard deviations short read 2.4 cm away.
 //!
 //! Without noise the estimated noise falls to 0 within a second or so and
 //! every count above the floor is an obstacle, as without this stage. The
@@ -96,6 +99,16 @@ pub(crate) const TOUCH_SPAN_M: f64 = 0.015;
 /// its top: one and a half gain standard deviations (3 widths caught 25
 /// and 228 fewer; 6 held it back more: Khepera IV, realistic noise).
 pub(crate) const START_TOUCH_WIDTHS: f64 = 4.5;
+
+/// While driving out of its start, a reading this many noise widths or
+/// fewer short of touching is touching where the response is steep near
+/// its top too: two gain standard deviations. A sensor whose gain falls
+/// 10 % short reads 2.4 cm at touching on the Khepera III, and the robot,
+/// wedged at its start, backed into what its rear sensors touched (random
+/// maps 47, 57 and 153 under `realistic`, noise seeds 2 to 6). Over noise
+/// seeds 0..7: 8 collisions in 8000 runs with [`TOUCH_WIDTHS`] at the
+/// start, 5 with this, 4 with 9 widths (which cost 8 goals of 7152).
+pub(crate) const START_TOUCH_WIDTHS_STEEP: f64 = 6.0;
 
 /// The navigator's reading of its IR sensors under noise.
 #[derive(Debug, Clone)]
@@ -177,7 +190,10 @@ impl IrInterpretation {
         if sd == 0.0 {
             return;
         }
-        let widest = TOUCH_WIDTHS.max(START_TOUCH_WIDTHS) * sd;
+        let widest = TOUCH_WIDTHS
+            .max(START_TOUCH_WIDTHS)
+            .max(START_TOUCH_WIDTHS_STEEP)
+            * sd;
         for (i, r) in readings.iter_mut().enumerate().take(self.touching.len()) {
             // Held while still only where the band is narrow in distance:
             // on a flat top, the wider band near the start already errs on
@@ -202,7 +218,11 @@ impl IrInterpretation {
             return false;
         }
         let widths = if self.steep_at_top(i, sd) {
-            TOUCH_WIDTHS
+            if starting {
+                START_TOUCH_WIDTHS_STEEP
+            } else {
+                TOUCH_WIDTHS
+            }
         } else if starting {
             START_TOUCH_WIDTHS
         } else {
@@ -358,6 +378,22 @@ mod tests {
         assert_eq!(r[1], 3960, "just short of touching is touching");
         assert_eq!(r[2], short, "further short is not");
         assert_eq!(r[3], 3960);
+    }
+
+    #[test]
+    fn driving_out_of_its_start_a_khepera_iii_takes_a_wider_band_as_touching() {
+        let mut s = interpretation(1.0 / 60.0);
+        // 66 counts of noise: 5 widths short is touching only at the
+        // start, 7 widths short never.
+        let (five, seven) = (3960 - 5 * 66, 3960 - 7 * 66);
+        let mut r = [18, five, seven, 18, 18, 18, 18, 18, 18];
+        s.as_touching(&mut r, true, &Pose::default());
+        assert_eq!(r[1], 3960, "5 widths short, starting");
+        assert_eq!(r[2], seven, "7 widths short");
+        let mut s = interpretation(1.0 / 60.0);
+        let mut r = [18, five, 18, 18, 18, 18, 18, 18, 18];
+        s.as_touching(&mut r, false, &Pose::default());
+        assert_eq!(r[1], five, "5 widths short, once out");
     }
 
     #[test]
