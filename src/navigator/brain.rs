@@ -272,8 +272,8 @@ impl NavigatorBrain {
         // width across its direction of travel, plus a margin.
         let half_width = robot.half_width_m();
         let squeeze_radius = (half_width + s.squeeze_margin_m).clamp(tight_radius, plan_radius);
-        let up = |m: f64| (m * 1000.0).ceil().clamp(0.0, 254.0) as u8;
-        let (plan_mm, soft_mm, squeeze_mm) = (up(plan_radius), up(soft), up(squeeze_radius));
+        let (plan_mm, soft_mm, squeeze_mm) =
+            (mm_up(plan_radius), mm_up(soft), mm_up(squeeze_radius));
         let tight_mm = (tight_radius * 1000.0)
             .floor()
             .clamp(0.0, squeeze_mm as f64) as u8;
@@ -317,9 +317,8 @@ impl NavigatorBrain {
             mapper: Mapper::new(&robot.sensors, soft).with_forgetting(forgetting),
             sonar: SonarMapper::new(&robot.rangers),
             planner: Planner::default(),
-            normal: CostTable::new(squeeze_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty)
-                .with_echo(s.echo_weight),
-            tight: CostTable::new(tight_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty),
+            normal: normal_costs(&s, squeeze_mm, plan_mm, soft_mm),
+            tight: tight_costs(&s, tight_mm, plan_mm, soft_mm),
             plan: Plan::default(),
             follower: Follower::new(
                 robot,
@@ -375,7 +374,7 @@ impl NavigatorBrain {
             time_s: 0.0,
             plan_radius_m: plan_mm as f64 / 1000.0,
             tight_radius_m: tight_mm as f64 / 1000.0,
-            prefer_mm: up(plan_radius + s.prefer_clearance_m).max(plan_mm),
+            prefer_mm: prefer_mm(&s, plan_radius, plan_mm),
             body_radius_m: body,
             radii_mm: [squeeze_mm, tight_mm, soft_mm],
             replans: 0,
@@ -485,22 +484,16 @@ impl NavigatorBrain {
     fn widen_for_noise(&mut self) {
         let span = self.sensing.touch_span_widest_m();
         let [squeeze_mm, tight_mm, soft_mm] = self.radii_mm;
-        let wanted = ((self.body_radius_m + span) * 1000.0)
-            .ceil()
-            .clamp(0.0, soft_mm as f64) as u8;
+        let wanted = mm_up(self.body_radius_m + span).min(soft_mm);
         let plan_mm = (self.plan_radius_m * 1000.0).round() as u8;
         if wanted <= plan_mm {
             return;
         }
         let s = &self.settings;
-        self.normal = CostTable::new(squeeze_mm, wanted, soft_mm, s.soft_weight, s.tight_penalty)
-            .with_echo(s.echo_weight);
-        self.tight = CostTable::new(tight_mm, wanted, soft_mm, s.soft_weight, s.tight_penalty);
+        self.normal = normal_costs(s, squeeze_mm, wanted, soft_mm);
+        self.tight = tight_costs(s, tight_mm, wanted, soft_mm);
         self.plan_radius_m = wanted as f64 / 1000.0;
-        let prefer = ((self.plan_radius_m + s.prefer_clearance_m) * 1000.0)
-            .ceil()
-            .clamp(0.0, 254.0) as u8;
-        self.prefer_mm = prefer.max(wanted);
+        self.prefer_mm = prefer_mm(s, self.plan_radius_m, wanted);
         self.plan.clear();
     }
 
@@ -790,6 +783,33 @@ const SLIDE_COMMIT_M: f64 = 0.06;
 /// out and the follower to drive it on round what held it; a shuttle of
 /// slide and drive up again takes about two seconds.
 const HELD_LIMIT_S: f64 = 3.0;
+/// Metres as whole millimetres, rounded up, as the map's clearances count
+/// them (254 at most).
+fn mm_up(m: f64) -> u8 {
+    (m * 1000.0).ceil().clamp(0.0, 254.0) as u8
+}
+
+/// The costs of routes: none nearer than the squeeze radius, a penalty
+/// below the planning radius, a soft cost out to the soft band's edge,
+/// and the sonar's evidence (all in mm).
+fn normal_costs(s: &NavigatorSettings, squeeze_mm: u8, plan_mm: u8, soft_mm: u8) -> CostTable {
+    CostTable::new(squeeze_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty)
+        .with_echo(s.echo_weight)
+}
+
+/// The costs of the verdict's search: none nearer than the tight radius,
+/// otherwise as [`normal_costs`] without the sonar (all in mm).
+fn tight_costs(s: &NavigatorSettings, tight_mm: u8, plan_mm: u8, soft_mm: u8) -> CostTable {
+    CostTable::new(tight_mm, plan_mm, soft_mm, s.soft_weight, s.tight_penalty)
+}
+
+/// The clearance straightened routes keep where they can (mm): the
+/// planning radius (m, and `plan_mm` as the map counts it) plus
+/// `plan.prefer_clearance_m`.
+fn prefer_mm(s: &NavigatorSettings, plan_radius_m: f64, plan_mm: u8) -> u8 {
+    mm_up(plan_radius_m + s.prefer_clearance_m).max(plan_mm)
+}
+
 /// Nearer the waypoint by this (m) is progress out of a hold (creeping
 /// in by the fan's millimetres is not).
 const HELD_PROGRESS_M: f64 = 0.02;
