@@ -3,10 +3,10 @@
 
 use super::body::BodyCheck;
 use super::config::NavigatorSettings;
+use super::escape::{Escape, Situation, Steered, FREE_STEPS};
 use super::follower::Follower;
 use super::gaps::GapGuard;
 use super::grid::{Grid, BLOCKED, BLOCKED_AGAIN, OCCUPIED, SEEN, VISITED};
-use super::manoeuvre::Manoeuvre;
 use super::mapping::{Forgetting, Mapper, MAX_REACH_M};
 use super::path::Plan;
 use super::planner::{CostTable, Planner, Query};
@@ -21,7 +21,6 @@ use crate::brain::{
 };
 use crate::controllers::{Command, Perception};
 use crate::geometry::Pose;
-use crate::hal::RobotDescription;
 use crate::supervisor::perceive::{self, Decoders};
 use crate::supervisor::Odometry;
 use nalgebra::Vector2;
@@ -187,44 +186,18 @@ pub struct NavigatorBrain {
     guard: ClearanceGuard,
     /// The same test against the map.
     body: BodyCheck,
-    manoeuvre: Manoeuvre,
-    /// Steps in a row held back with no way forward.
-    stuck_steps: u32,
-    /// How far the robot has driven straight out of this tight spot (m),
-    /// and the steps in a row it has not been held back since.
-    slid_m: f64,
-    /// The way it last slid: 1 ahead, -1 back, 0 not since it was free.
-    slide_way: f64,
-    /// How much further this slide goes on before manoeuvres may take over (m).
-    slide_commit_m: f64,
-    free_steps: u32,
+    /// What replaces the follower's command in a cramped start or when
+    /// held back.
+    escape: Escape,
     /// Since when the robot has been held back here without getting
     /// nearer its waypoint (see [`HELD_LIMIT_S`]), the waypoint, and the
     /// nearest it has come to it since (m).
     held_since_s: Option<f64>,
     held_target: Vector2<f64>,
     held_best_m: f64,
-    /// The cosine of each sensor's heading on the robot.
-    sensor_cos: Vec<f64>,
-    /// Each sensor's minimum range (m): nearer, its reading saturates.
-    min_ranges_m: Vec<f64>,
-    /// Whether the first step has looked for something near the body.
-    start_checked: bool,
-    /// While the robot drives straight out of a start with something near
-    /// its body (see [`START_NEAR_M`]): which way, 1 ahead or -1 back.
-    start_way: Option<f64>,
-    /// How far it has driven straight out of its start (m).
-    start_slid_m: f64,
     /// Whether the body is round (`RobotDescription::round_body_radius_m`):
     /// turning on the spot, it sweeps nothing.
     round_body: bool,
-    /// For a round body, how far (rad) it turns on the spot each way
-    /// to look round a cramped start before driving out (the widest gap
-    /// between neighbouring beams; 0 for a body that is not round), the
-    /// way it turns first (1 left, -1 right) and how far it has turned.
-    scan_span_rad: f64,
-    scan_sign: f64,
-    scan_turned_rad: f64,
     watchdog: Watchdog,
     new_points: Vec<Vector2<f64>>,
     state: NavState,
@@ -249,7 +222,6 @@ pub struct NavigatorBrain {
     tight_searches: u64,
     recentres: u64,
     blocks: u64,
-    manoeuvres: u64,
     blocked_plans: u64,
     off_route_plans: u64,
 }
@@ -336,32 +308,20 @@ impl NavigatorBrain {
                 },
             ),
             body: BodyCheck::new(robot, s.map_stop_m),
-            manoeuvre: Manoeuvre::new(v_max, omega_max),
-            stuck_steps: 0,
-            slid_m: 0.0,
-            slide_way: 0.0,
-            slide_commit_m: 0.0,
-            free_steps: 0,
+            escape: Escape::new(
+                robot,
+                v_max,
+                omega_max,
+                robot
+                    .sensors
+                    .iter()
+                    .map(|s| min_range_m(&s.response))
+                    .collect(),
+            ),
             held_since_s: None,
             held_target: Vector2::zeros(),
             held_best_m: f64::INFINITY,
-            sensor_cos: robot.sensors.iter().map(|s| s.heading_rad.cos()).collect(),
-            min_ranges_m: robot
-                .sensors
-                .iter()
-                .map(|s| min_range_m(&s.response))
-                .collect(),
-            start_checked: false,
-            start_way: None,
-            start_slid_m: 0.0,
             round_body,
-            scan_span_rad: if round_body {
-                widest_beam_gap_rad(robot)
-            } else {
-                0.0
-            },
-            scan_sign: 1.0,
-            scan_turned_rad: 0.0,
             watchdog: Watchdog::new(s.budget_base_m, s.budget_per_m2, s.budget_cap_m, s.stall_s),
             new_points: Vec::with_capacity(n),
             state: NavState::Direct,
@@ -381,7 +341,6 @@ impl NavigatorBrain {
             tight_searches: 0,
             recentres: 0,
             blocks: 0,
-            manoeuvres: 0,
             blocked_plans: 0,
             off_route_plans: 0,
         }
@@ -422,7 +381,7 @@ impl NavigatorBrain {
             tight_searches: self.tight_searches,
             recentres: self.recentres,
             blocks: self.blocks,
-            manoeuvres: self.manoeuvres,
+            manoeuvres: self.escape.manoeuvres,
             blocked_plans: self.blocked_plans,
             off_route_plans: self.off_route_plans,
             turning_ms: (self.time_use.turning_s * 1000.0).round() as u64,
@@ -591,7 +550,7 @@ impl NavigatorBrain {
         target: Vector2<f64>,
     ) -> bool {
         if !engaged {
-            if self.free_steps >= 20 {
+            if self.escape.free_steps >= FREE_STEPS {
                 self.held_since_s = None;
             }
             return false;
@@ -767,19 +726,10 @@ impl NavigatorBrain {
 /// more than this since it was planned.
 const ECHO_REPLAN_RISE: u8 = 32;
 
-/// Driving straight out of a tight spot: at this fraction of the top
-/// speed...
-const SLIDE_SPEED: f64 = 0.3;
-/// ...for at most this far, before the way ahead counts as blocked (m).
-const SLIDE_M: f64 = 0.5;
-
-/// A slide, once begun, goes on this far unless the checks stop it (m).
-const SLIDE_COMMIT_M: f64 = 0.06;
-
 /// Held back this long (s) without coming [`HELD_PROGRESS_M`] nearer its
 /// waypoint, the robot marks the way ahead blocked (see
 /// [`NavigatorBrain::held_without_progress`]): long enough for the fan to
-/// turn it, or a slide ([`SLIDE_COMMIT_M`], about a second) to back it
+/// turn it, or a slide (`escape::SLIDE_COMMIT_M`, about a second) to back it
 /// out and the follower to drive it on round what held it; a shuttle of
 /// slide and drive up again takes about two seconds.
 const HELD_LIMIT_S: f64 = 3.0;
@@ -813,31 +763,6 @@ fn prefer_mm(s: &NavigatorSettings, plan_radius_m: f64, plan_mm: u8) -> u8 {
 /// Nearer the waypoint by this (m) is progress out of a hold (creeping
 /// in by the fan's millimetres is not).
 const HELD_PROGRESS_M: f64 = 0.02;
-
-/// A robot that starts with a reading this near (m)...
-const START_NEAR_M: f64 = 0.05;
-/// ...drives straight out this far (m), ahead or back as the checks
-/// allow, before it turns: the length of its side, so that a corner
-/// hidden beside it is behind it before it swings its body round.
-const START_SLIDE_M: f64 = 0.12;
-
-/// The widest angle (rad) between two neighbouring sensors' headings,
-/// round the robot (a full turn with fewer than two sensors).
-fn widest_beam_gap_rad(robot: &RobotDescription) -> f64 {
-    let mut headings: Vec<f64> = robot
-        .sensors
-        .iter()
-        .map(|s| s.heading_rad.rem_euclid(core::f64::consts::TAU))
-        .collect();
-    headings.sort_by(f64::total_cmp);
-    let Some((&first, &last)) = headings.first().zip(headings.last()) else {
-        return core::f64::consts::TAU;
-    };
-    headings
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .fold(first + core::f64::consts::TAU - last, f64::max)
-}
 
 /// Readings whose noise is estimated below this (counts) are exact
 /// enough to trace surfaces through (see `super::gaps`).
@@ -963,7 +888,7 @@ impl Brain for NavigatorBrain {
             .follower
             .steer(&pose, target, stop_there, dt_s, careful);
         self.heading = steering.heading;
-        let mut command = steering.command;
+        let command = steering.command;
         // Kept clear of what the sensors read and of what the map holds;
         // where that holds most of the command back, a manoeuvre; with none
         // that makes progress for a while, the way ahead is blocked.
@@ -984,7 +909,7 @@ impl Brain for NavigatorBrain {
         // Driving straight out of its start (the way chosen on the first
         // step), a flat response's reading near its top may be touching
         // (see `super::sensing`).
-        let starting = self.start_way.is_some() && self.start_slid_m < START_SLIDE_M;
+        let starting = self.escape.starting();
         self.sensing
             .as_touching(&mut self.guard_readings, starting, &pose);
         self.guard.observe(&self.guard_readings);
@@ -1011,184 +936,23 @@ impl Brain for NavigatorBrain {
         let allowed = allow(command);
         let held = allowed.v_m_s.abs() + allowed.omega_rad_s.abs() * 0.05
             < 0.25 * (command.v_m_s.abs() + command.omega_rad_s.abs() * 0.05);
-        let mut manoeuvring = false;
-        // Straight on or straight back, as far as the checks allow: the
-        // way it last slid while it still can (turning back at every
-        // step would shuttle it in place), else the goal's way first.
-        let to_goal = self.goal - here;
-        let ahead = (to_goal.y.atan2(to_goal.x) - pose.theta).cos() >= 0.0;
-        let straight = |sign: f64| Command {
-            v_m_s: sign * SLIDE_SPEED * self.follower.v_max,
-            omega_rad_s: 0.0,
+        let situation = Situation {
+            pose: &pose,
+            goal: self.goal,
+            target,
+            perception: &self.perception,
+            allowed,
+            held,
+            dt_s,
         };
-        let first_way = if self.slide_way != 0.0 {
-            self.slide_way
-        } else if ahead {
-            1.0
-        } else {
-            -1.0
-        };
-        // Worked out only when wanted (a slide going on, or held with no
-        // manoeuvre that passes): each way is a guard and a body check,
-        // bisected when it fails, and most steps want neither.
-        let slid_m = self.slid_m;
-        let slide = || {
-            [first_way, -first_way]
-                .into_iter()
-                .filter(|_| slid_m < SLIDE_M)
-                .map(|way| allow(straight(way)))
-                .find(|a| a.v_m_s.abs() >= 0.1 * SLIDE_SPEED * self.follower.v_max)
-        };
-        if !self.start_checked {
-            self.start_checked = true;
-            // Away from what is near: behind it if what the sensors
-            // looking ahead see is nearer than what those looking back
-            // see; the goal's way when the side sensors alone see it.
-            let p = &self.perception;
-            let near: Vec<usize> = (0..p.detections.len())
-                .filter(|&i| p.detections[i] && p.distances_m[i] <= START_NEAR_M)
-                .collect();
-            let ahead_of_us: f64 = near.iter().map(|&i| self.sensor_cos[i]).sum();
-            // A reading at its sensor's minimum range, from a sensor
-            // looking ahead of abeam: what it reads may reach ahead of the
-            // sensor, in front of the body's flank, between two beams
-            // (Khepera III held-out map 1302); behind it, then.
-            let touching_ahead = near.iter().any(|&i| {
-                self.sensor_cos[i] > 0.0 && p.distances_m[i] <= self.min_ranges_m[i] + 1e-9
-            });
-            let facing = Vector2::new(pose.theta.cos(), pose.theta.sin());
-            self.scan_sign = if facing.perp(&to_goal) >= 0.0 {
-                1.0
-            } else {
-                -1.0
-            };
-            self.start_way = (!near.is_empty()).then(|| {
-                if ahead_of_us > 0.5 || touching_ahead {
-                    -1.0
-                } else if ahead_of_us < -0.5 || ahead {
-                    1.0
-                } else {
-                    -1.0
-                }
-            });
-        }
-        // The other way too, when that one is closed from the first step.
-        let start_ways = match self.start_way {
-            Some(way) if self.start_slid_m == 0.0 => [Some(way), Some(-way)],
-            way => [way, None],
-        };
-        // A round body turns on the spot without sweeping anything: from a
-        // cramped start it first looks round, turning through the widest
-        // gap between its beams and back, so that a corner hidden between
-        // two beams is on the map before it drives out (Khepera IV random
-        // map 1494 without noise, 228 under `realistic`: the start slide
-        // drove into a box's corner that lay between two beams).
-        let span = self.scan_span_rad;
-        let scan = (self.start_way.is_some()
-            && self.start_slid_m == 0.0
-            && self.scan_turned_rad < 2.0 * span)
-            .then(|| {
-                let (sign, left) = if self.scan_turned_rad < span {
-                    (self.scan_sign, span - self.scan_turned_rad)
-                } else {
-                    (-self.scan_sign, 2.0 * span - self.scan_turned_rad)
-                };
-                Command {
-                    v_m_s: 0.0,
-                    omega_rad_s: sign * self.follower.omega_max.min(left / dt_s),
-                }
-            })
-            .filter(|&turn| passes(turn));
-        if scan.is_none() {
-            // Looked round, or turning is held back: no more looking.
-            self.scan_turned_rad = 2.0 * span;
-        }
-        let start_slide = start_ways
-            .into_iter()
-            .flatten()
-            .filter(|_| self.start_slid_m < START_SLIDE_M)
-            .map(|way| allow(straight(way)))
-            .find(|a| a.v_m_s.abs() >= 0.1 * SLIDE_SPEED * self.follower.v_max);
-        if let Some(a) = start_slide {
-            self.start_way = Some(a.v_m_s.signum());
-        }
-        if start_slide.is_none() {
-            // Out, or no further that way: the follower and the
-            // manoeuvres below take over for good.
-            self.start_way = None;
-        }
-        // A slide once begun goes on for a while: stopping as soon as a
-        // manoeuvre makes a millimetre of progress would have the robot
-        // shuttle between the two in place.
-        let committed = if self.slide_commit_m > 0.0 {
-            slide().filter(|a| a.v_m_s.signum() == self.slide_way)
-        } else {
-            None
-        };
-        if committed.is_none() {
-            self.slide_commit_m = 0.0;
-        }
-        if let Some(turn) = scan {
-            command = turn;
-            manoeuvring = true;
-            self.manoeuvres += 1;
-            self.scan_turned_rad += turn.omega_rad_s.abs() * dt_s;
-        } else if let Some(out) = committed {
-            command = out;
-            manoeuvring = true;
-            self.manoeuvres += 1;
-            self.slid_m += command.v_m_s.abs() * dt_s;
-            self.slide_commit_m -= command.v_m_s.abs() * dt_s;
-        } else if let Some(out) = start_slide {
-            // Started with something near that no beam may show the
-            // shape of (a corner beside the body, between two beams):
-            // turning would swing the body's side into it; driving
-            // straight away from what is nearest keeps the body where it
-            // is across. (Once out, the robot comes that close only by
-            // its own driving, with its beams looking ahead, and the map
-            // remembers what they saw.)
-            command = out;
-            manoeuvring = true;
-            self.manoeuvres += 1;
-            self.start_slid_m += command.v_m_s.abs() * dt_s;
-        } else if held {
-            self.free_steps = 0;
-            match self.manoeuvre.choose(passes, allowed, &pose, target) {
-                Some(c) => {
-                    command = c;
-                    manoeuvring = true;
-                    self.manoeuvres += 1;
-                    self.stuck_steps = 0;
-                }
-                // No way forward: drive straight out first (a robot pressed
-                // against something may not turn, but may slide along it
-                // or back away).
-                None => match slide() {
-                    Some(out) => {
-                        command = out;
-                        manoeuvring = true;
-                        self.manoeuvres += 1;
-                        self.slid_m += command.v_m_s.abs() * dt_s;
-                        self.slide_way = command.v_m_s.signum();
-                        self.slide_commit_m = SLIDE_COMMIT_M;
-                    }
-                    None => {
-                        command = allowed;
-                        self.stuck_steps += 1;
-                    }
-                },
-            }
-        } else {
-            self.stuck_steps = 0;
-            self.free_steps += 1;
-            if self.free_steps >= 20 {
-                self.slid_m = 0.0;
-                self.slide_way = 0.0;
-            }
-        }
-        let held_too_long = self.held_without_progress(held || committed.is_some(), here, target);
-        if held_too_long || self.stuck_steps as f64 * dt_s >= self.settings.stuck_s {
-            self.stuck_steps = 0;
+        let Steered {
+            mut command,
+            manoeuvring,
+            committed,
+        } = self.escape.steer(&situation, command, allow, passes);
+        let held_too_long = self.held_without_progress(held || committed, here, target);
+        if held_too_long || self.escape.stuck_steps as f64 * dt_s >= self.settings.stuck_s {
+            self.escape.stuck_steps = 0;
             self.block_towards(here, target);
             self.plan.clear();
         }
@@ -1304,36 +1068,5 @@ impl Brain for NavigatorBrain {
                 label: "heading to waypoint".into(),
             });
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn only_a_round_body_looks_round_its_start_through_its_widest_beam_gap() {
-        let k4 = RobotDescription::khepera_iv();
-        let gap = widest_beam_gap_rad(&k4);
-        assert!((gap - core::f64::consts::FRAC_PI_4).abs() < 1e-9, "{gap}");
-        let looks_round = |robot: &RobotDescription| {
-            NavigatorBrain::new(
-                &BrainSetup {
-                    robot,
-                    start: Pose::default(),
-                    goal: [1.0, 0.0],
-                },
-                NavigatorSettings::default(),
-            )
-            .scan_span_rad
-        };
-        assert_eq!(looks_round(&k4), gap);
-        // The Khepera III's outline has flat sides well inside its
-        // circumscribed circle: turning on the spot sweeps its corners.
-        assert_eq!(looks_round(&RobotDescription::khepera_iii()), 0.0);
-        // A single sensor leaves a full turn between its beam and itself.
-        let mut one = k4.clone();
-        one.sensors.truncate(1);
-        assert!((widest_beam_gap_rad(&one) - core::f64::consts::TAU).abs() < 1e-9);
     }
 }

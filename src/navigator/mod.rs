@@ -34,12 +34,13 @@
 //! 4. **Following** (`follower.rs`): turn on the spot towards the next
 //!    waypoint when it is well off the nose, else drive at a speed falling
 //!    with the heading error; stop at sharp corners and at the goal.
-//! 5. **Staying clear** (`body.rs`, `manoeuvre.rs`): each command is checked
+//! 5. **Staying clear** (`body.rs`, `escape.rs`, `manoeuvre.rs`): each command is checked
 //!    against this step's readings (the clearance guard's test) and
 //!    against the map (the body swept over two steps against the mapped
 //!    points, which the beams may no longer see); where that would hold
-//!    most of it back, a fan of slow commands is tried, then backing away,
-//!    and a place it stays stuck in (no command makes progress, or it is
+//!    most of it back, a fan of slow commands is tried, then backing away
+//!    (a cramped start first drives straight out, and a round body looks
+//!    round before it does), and a place it stays stuck in (no command makes progress, or it is
 //!    held there 3 s without getting nearer its waypoint) is marked
 //!    blocked and planned round.
 //! 6. **Termination** (`termination.rs`): no route on what was seen ends
@@ -80,6 +81,7 @@
 mod body;
 mod brain;
 mod config;
+mod escape;
 mod follower;
 mod gaps;
 mod grid;
