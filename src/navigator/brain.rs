@@ -4,7 +4,7 @@
 use super::body::BodyCheck;
 use super::config::NavigatorSettings;
 use super::escape::{Escape, Situation, Steered, FREE_STEPS};
-use super::follower::Follower;
+use super::follower::{Follower, Steering};
 use super::gaps::GapGuard;
 use super::grid::{Grid, BLOCKED, BLOCKED_AGAIN, OCCUPIED, SEEN, VISITED};
 use super::mapping::{Forgetting, Mapper, MAX_REACH_M};
@@ -142,6 +142,32 @@ struct TimeUse {
     squeezing_s: f64,
     slowed_m: f64,
     held_back_m: f64,
+}
+
+impl TimeUse {
+    /// Counts a step of `dt_s` in which the follower steered so, the
+    /// robot was sent `command` (top speed `v_max`), and it escaped
+    /// (`manoeuvring`) or followed a squeeze (`careful`).
+    fn add(
+        &mut self,
+        dt_s: f64,
+        manoeuvring: bool,
+        steering: &Steering,
+        command: Command,
+        v_max: f64,
+        careful: bool,
+    ) {
+        if manoeuvring {
+            self.manoeuvring_s += dt_s;
+        } else if steering.turning {
+            self.turning_s += dt_s;
+        } else {
+            let asked = steering.command.v_m_s;
+            self.slowed_m += (v_max - asked).max(0.0) * dt_s;
+            self.held_back_m += (asked - command.v_m_s).max(0.0) * dt_s;
+            self.squeezing_s += if careful { dt_s } else { 0.0 };
+        }
+    }
 }
 
 /// The navigator: maps what its sensors see, plans a route to the goal
@@ -612,6 +638,115 @@ impl NavigatorBrain {
         }
     }
 
+    /// Keeps the map window round the robot at `pose` and folds in this
+    /// step's readings; returns whether the sonar heard something new.
+    fn update_map(&mut self, pose: &Pose) -> bool {
+        let here = pose.position();
+        let side = self.grid.side;
+        if !self.grid.well_inside([here.x, here.y], side / 8) {
+            let window_m = side as f64 * self.grid.cell_m;
+            self.grid.recentre(window_centre(here, self.goal, window_m));
+            self.plan.clear();
+            self.recentres += 1;
+        }
+        self.new_points.clear();
+        self.mapper
+            .integrate(&mut self.grid, pose, &self.perception, &mut self.new_points);
+        let heard = self.ranged
+            && self.sonar.integrate(
+                &mut self.grid,
+                pose,
+                &self.ranges_m,
+                self.settings.sonar_trust_m,
+            );
+        self.mapper.visit(&mut self.grid, pose);
+        heard
+    }
+
+    /// Replans when the route is gone, blocked, left behind or used up,
+    /// for the robot at `here` (`heard`: the sonar heard something new);
+    /// why not, when the goal is out of reach.
+    fn keep_or_replan(&mut self, here: Vector2<f64>, heard: bool) -> Result<(), GiveUp> {
+        let radius = self.plan_radius_m;
+        let empty = self.plan.is_empty();
+        let blocked = !empty
+            && (self
+                .new_points
+                .iter()
+                .any(|&p| self.plan.blocked_by(here, p, radius))
+                || heard && self.plan.echo_rose(&self.grid, here, ECHO_REPLAN_RISE));
+        let mut replan = empty || blocked;
+        if !replan {
+            self.plan.advance(here, self.settings.waypoint_radius_m);
+            replan = self.plan.distance_from_route(here) > self.settings.off_route_m;
+            self.off_route_plans += replan as u64;
+        }
+        self.blocked_plans += blocked as u64;
+        let progress = Progress {
+            now_s: self.time_s,
+            distance_to_goal_m: (here - self.goal).norm(),
+            driven_m: self.driven_m,
+            seen_cells: self.grid.seen_cells,
+            occupied_cells: self.grid.occupied_cells + self.grid.blocked_cells,
+            cell_area_m2: self.grid.cell_m * self.grid.cell_m,
+        };
+        if let Some(reason) = self.watchdog.check(&progress) {
+            return Err(reason);
+        }
+        if replan {
+            self.replan(here)?;
+        }
+        Ok(())
+    }
+
+    /// This step's clearance checks for the robot at `pose`: the readings
+    /// the guard chooses commands by (gaps guarded, readings near touching
+    /// taken as touching), and the body placed on the map.
+    fn prepare_checks(&mut self, pose: &Pose) {
+        self.guard_readings.clear();
+        if self.settings.fault_monitor >= 0.5 {
+            if self.ranged {
+                self.gaps.heard(&self.ranges_m, pose);
+            }
+            self.guard_readings.extend_from_slice(self.gaps.readings(
+                &self.readings,
+                &self.perception,
+                pose,
+                self.sensing.noise_sd() < EXACT_NOISE_COUNTS,
+            ));
+        } else {
+            self.guard_readings.extend_from_slice(&self.readings);
+        }
+        // Driving straight out of its start (the way chosen on the first
+        // step), a flat response's reading near its top may be touching
+        // (see `super::sensing`).
+        let starting = self.escape.starting();
+        self.sensing
+            .as_touching(&mut self.guard_readings, starting, pose);
+        self.guard.observe(&self.guard_readings);
+        self.body.prepare(&self.grid, pose);
+    }
+
+    /// The state to report for the robot at `here` this step.
+    fn state_now(&self, here: Vector2<f64>, manoeuvring: bool, turning: bool) -> NavState {
+        let here_cell = self
+            .grid
+            .interior_index_of(self.grid.cell_of([here.x, here.y]));
+        let too_close = here_cell
+            .is_some_and(|i| (self.grid.clearance_mm(i) as f64) < self.plan_radius_m * 1000.0);
+        if too_close || manoeuvring {
+            NavState::Escape
+        } else if self.squeezing() {
+            NavState::Squeeze
+        } else if turning {
+            NavState::Turn
+        } else if self.plan.at_last_leg() && self.plan.waypoints.len() == 2 {
+            NavState::Direct
+        } else {
+            NavState::Detour
+        }
+    }
+
     /// Stops the robot and ends the run with `state`.
     fn finish(
         &mut self,
@@ -816,63 +951,11 @@ impl Brain for NavigatorBrain {
             return self.finish(robot, NavState::AtGoal);
         }
 
-        // The map: keep the window round the robot, then fold in the readings.
-        let side = self.grid.side;
-        if !self.grid.well_inside([here.x, here.y], side / 8) {
-            let window_m = side as f64 * self.grid.cell_m;
-            self.grid.recentre(window_centre(here, self.goal, window_m));
-            self.plan.clear();
-            self.recentres += 1;
-        }
-        self.new_points.clear();
-        self.mapper.integrate(
-            &mut self.grid,
-            &pose,
-            &self.perception,
-            &mut self.new_points,
-        );
-        let heard = self.ranged
-            && self.sonar.integrate(
-                &mut self.grid,
-                &pose,
-                &self.ranges_m,
-                self.settings.sonar_trust_m,
-            );
-        self.mapper.visit(&mut self.grid, &pose);
+        let heard = self.update_map(&pose);
 
-        // Replan when the route is gone, blocked, left behind or used up.
-        let radius = self.plan_radius_m;
-        let empty = self.plan.is_empty();
-        let blocked = !empty
-            && (self
-                .new_points
-                .iter()
-                .any(|&p| self.plan.blocked_by(here, p, radius))
-                || heard && self.plan.echo_rose(&self.grid, here, ECHO_REPLAN_RISE));
-        let mut replan = empty || blocked;
-        if !replan {
-            self.plan.advance(here, self.settings.waypoint_radius_m);
-            replan = self.plan.distance_from_route(here) > self.settings.off_route_m;
-            self.off_route_plans += replan as u64;
-        }
-        self.blocked_plans += blocked as u64;
-        let progress = Progress {
-            now_s: self.time_s,
-            distance_to_goal_m: (here - self.goal).norm(),
-            driven_m: self.driven_m,
-            seen_cells: self.grid.seen_cells,
-            occupied_cells: self.grid.occupied_cells + self.grid.blocked_cells,
-            cell_area_m2: self.grid.cell_m * self.grid.cell_m,
-        };
-        if let Some(reason) = self.watchdog.check(&progress) {
+        if let Err(reason) = self.keep_or_replan(here, heard) {
             self.verdict = Some(reason);
             return self.finish(robot, NavState::Unreachable);
-        }
-        if replan {
-            if let Err(reason) = self.replan(here) {
-                self.verdict = Some(reason);
-                return self.finish(robot, NavState::Unreachable);
-            }
         }
 
         // Follow the route.
@@ -892,28 +975,7 @@ impl Brain for NavigatorBrain {
         // Kept clear of what the sensors read and of what the map holds;
         // where that holds most of the command back, a manoeuvre; with none
         // that makes progress for a while, the way ahead is blocked.
-        self.guard_readings.clear();
-        if self.settings.fault_monitor >= 0.5 {
-            if self.ranged {
-                self.gaps.heard(&self.ranges_m, &pose);
-            }
-            self.guard_readings.extend_from_slice(self.gaps.readings(
-                &self.readings,
-                &self.perception,
-                &pose,
-                self.sensing.noise_sd() < EXACT_NOISE_COUNTS,
-            ));
-        } else {
-            self.guard_readings.extend_from_slice(&self.readings);
-        }
-        // Driving straight out of its start (the way chosen on the first
-        // step), a flat response's reading near its top may be touching
-        // (see `super::sensing`).
-        let starting = self.escape.starting();
-        self.sensing
-            .as_touching(&mut self.guard_readings, starting, &pose);
-        self.guard.observe(&self.guard_readings);
-        self.body.prepare(&self.grid, &pose);
+        self.prepare_checks(&pose);
         let (guard, body, grid) = (&self.guard, &self.body, &self.grid);
         // A round body turning on the spot sweeps nothing, so the map's
         // check has nothing to say about it: its bound of the body's
@@ -961,17 +1023,14 @@ impl Brain for NavigatorBrain {
             // here, before the outer guard, which sees the readings as they are.
             command = self.guard.limit(command).0;
         }
-        let used = &mut self.time_use;
-        if manoeuvring {
-            used.manoeuvring_s += dt_s;
-        } else if steering.turning {
-            used.turning_s += dt_s;
-        } else {
-            let asked = steering.command.v_m_s;
-            used.slowed_m += (self.follower.v_max - asked).max(0.0) * dt_s;
-            used.held_back_m += (asked - command.v_m_s).max(0.0) * dt_s;
-            used.squeezing_s += if careful.is_some() { dt_s } else { 0.0 };
-        }
+        self.time_use.add(
+            dt_s,
+            manoeuvring,
+            &steering,
+            command,
+            self.follower.v_max,
+            careful.is_some(),
+        );
         let rates = self.follower.wheel_rates(command);
         if !(rates[0].is_finite() && rates[1].is_finite()) {
             let _ = robot.set_wheel_drive_rates(0.0, 0.0);
@@ -983,22 +1042,7 @@ impl Brain for NavigatorBrain {
             let _ = robot.set_wheel_drive_rates(0.0, 0.0);
             return Err(BrainError::Hardware(e));
         }
-        let here_cell = self
-            .grid
-            .interior_index_of(self.grid.cell_of([here.x, here.y]));
-        let too_close = here_cell
-            .is_some_and(|i| (self.grid.clearance_mm(i) as f64) < self.plan_radius_m * 1000.0);
-        self.state = if too_close || manoeuvring {
-            NavState::Escape
-        } else if self.squeezing() {
-            NavState::Squeeze
-        } else if steering.turning {
-            NavState::Turn
-        } else if self.plan.at_last_leg() && self.plan.waypoints.len() == 2 {
-            NavState::Direct
-        } else {
-            NavState::Detour
-        };
+        self.state = self.state_now(here, manoeuvring, steering.turning);
         Ok(StepReport {
             status: Status::Driving,
             command: Some(command),
