@@ -34,19 +34,23 @@
 //! 4. **Following** (`follower.rs`): turn on the spot towards the next
 //!    waypoint when it is well off the nose, else drive at a speed falling
 //!    with the heading error; stop at sharp corners and at the goal.
-//! 5. **Staying clear** (`body.rs`, `escape.rs`, `manoeuvre.rs`): each command is checked
-//!    against this step's readings (the clearance guard's test) and
-//!    against the map (the body swept over two steps against the mapped
-//!    points, which the beams may no longer see); where that would hold
-//!    most of it back, a fan of slow commands is tried, then backing away
-//!    (a cramped start first drives straight out, and a round body looks
-//!    round before it does), and a place it stays stuck in (no command makes progress, or it is
-//!    held there 3 s without getting nearer its waypoint) is marked
-//!    blocked and planned round.
+//! 5. **Staying clear** (`body.rs`, `escape.rs`, `manoeuvre.rs`): each
+//!    command is checked against this step's readings (the clearance
+//!    guard's test) and against the map (the body swept over two steps
+//!    against the mapped points, which the beams may no longer see);
+//!    where that would hold most of it back, a fan of slow commands is
+//!    tried, then backing away (a cramped start first drives straight
+//!    out, and a round body looks round before it does), and a place it
+//!    stays stuck in (no command makes progress, or it is held there 3 s
+//!    without getting nearer its waypoint) is marked blocked and planned
+//!    round.
 //! 6. **Termination** (`termination.rs`): no route on what was seen ends
 //!    the run as unreachable, soundly; passages too narrow for the body,
 //!    a driving budget that grows with the area seen, and a stall watch
 //!    are the backstops that make every run end.
+//!
+//! `brain.rs` runs these phases each step; what the navigator draws on
+//! plots and GIFs (its map, plan and waypoint) is in `brain/annotations.rs`.
 //!
 //! The brain the [`Navigator`] kind builds is a [`NavigatorBrain`] inside a
 //! [`Guarded`] layer (`src/brain/guard.rs`), which
