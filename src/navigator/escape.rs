@@ -370,6 +370,102 @@ fn widest_beam_gap_rad(robot: &RobotDescription) -> f64 {
 mod tests {
     use super::*;
 
+    /// A Khepera III's perception with sensor `i` reading `d` (m), and nothing else.
+    fn reading(i: usize, d: f64) -> Perception {
+        let n = RobotDescription::khepera_iii().sensors.len();
+        let mut p = Perception {
+            distances_m: vec![0.2; n],
+            detections: vec![false; n],
+            obstacle_points: vec![Vector2::zeros(); n],
+        };
+        p.distances_m[i] = d;
+        p.detections[i] = true;
+        p
+    }
+
+    fn situation<'a>(pose: &'a Pose, perception: &'a Perception, held: bool) -> Situation<'a> {
+        Situation {
+            pose,
+            goal: Vector2::new(1.0, 0.0),
+            target: Vector2::new(1.0, 0.0),
+            perception,
+            allowed: Command::default(),
+            held,
+            dt_s: 0.05,
+        }
+    }
+
+    #[test]
+    fn a_cramped_start_drives_straight_away_from_what_is_near_then_hands_over() {
+        let robot = RobotDescription::khepera_iii();
+        // The sensor looking most nearly ahead (13° on the Khepera III).
+        let front = (0..robot.sensors.len())
+            .max_by(|&a, &b| {
+                let cos = |i: usize| robot.sensors[i].heading_rad.cos();
+                cos(a).total_cmp(&cos(b))
+            })
+            .unwrap();
+        let mut escape = Escape::new(&robot, 0.3, 2.0, vec![0.02; robot.sensors.len()]);
+        let (pose, near) = (Pose::default(), reading(front, 0.03));
+        let follower = Command {
+            v_m_s: 0.3,
+            omega_rad_s: 0.0,
+        };
+        let first = escape.steer(&situation(&pose, &near, false), follower, |c| c, |_| true);
+        assert!(first.manoeuvring && escape.starting());
+        assert_eq!(first.command.omega_rad_s, 0.0);
+        assert!(first.command.v_m_s < 0.0, "backs away from the wall ahead");
+        // 0.12 m at 0.09 m/s: 27 steps, then the follower drives.
+        let steps = (0..40)
+            .take_while(|_| {
+                escape
+                    .steer(&situation(&pose, &near, false), follower, |c| c, |_| true)
+                    .manoeuvring
+            })
+            .count();
+        assert_eq!(steps, 26);
+        assert!(!escape.starting());
+        let then = escape.steer(&situation(&pose, &near, false), follower, |c| c, |_| true);
+        assert_eq!((then.command, then.manoeuvring), (follower, false));
+    }
+
+    #[test]
+    fn held_with_no_manoeuvre_it_slides_and_with_no_slide_either_it_is_stuck() {
+        let robot = RobotDescription::khepera_iii();
+        let mut escape = Escape::new(&robot, 0.3, 2.0, vec![0.02; robot.sensors.len()]);
+        let pose = Pose::default();
+        let mut open = reading(0, 0.2);
+        open.detections[0] = false;
+        // No fan command passes, but straight ahead (the goal's way) does.
+        let slid = escape.steer(
+            &situation(&pose, &open, true),
+            Command::default(),
+            |c| c,
+            |_| false,
+        );
+        assert!(slid.manoeuvring && slid.command.v_m_s > 0.0 && slid.command.omega_rad_s == 0.0);
+        // The slide, once begun, goes on even where it is not held.
+        let on = escape.steer(
+            &situation(&pose, &open, false),
+            Command::default(),
+            |c| c,
+            |_| false,
+        );
+        assert!(on.committed && on.command.v_m_s > 0.0);
+        // Nothing passes at all: held, with no way out, it counts stuck steps.
+        let mut stuck = Escape::new(&robot, 0.3, 2.0, vec![0.02; robot.sensors.len()]);
+        for k in 1..=3 {
+            let s = stuck.steer(
+                &situation(&pose, &open, true),
+                Command::default(),
+                |_| Command::default(),
+                |_| false,
+            );
+            assert!(!s.manoeuvring);
+            assert_eq!(stuck.stuck_steps, k);
+        }
+    }
+
     #[test]
     fn only_a_round_body_looks_round_its_start_through_its_widest_beam_gap() {
         let k4 = RobotDescription::khepera_iv();
