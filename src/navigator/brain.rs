@@ -14,7 +14,6 @@ use super::sensing::IrInterpretation;
 use super::sonar::SonarMapper;
 use super::termination::{GiveUp, Progress, Watchdog};
 use super::vanished::VanishWatch;
-use crate::brain::guard::min_range_m;
 use crate::brain::{
     Annotation, Brain, BrainError, BrainRobot, BrainSetup, ClearanceGuard, GuardSettings,
     StateInfo, Status, StepReport,
@@ -336,16 +335,7 @@ impl NavigatorBrain {
                 },
             ),
             body: BodyCheck::new(robot, s.map_stop_m),
-            escape: Escape::new(
-                robot,
-                v_max,
-                omega_max,
-                robot
-                    .sensors
-                    .iter()
-                    .map(|s| min_range_m(&s.response))
-                    .collect(),
-            ),
+            escape: Escape::new(robot, v_max, omega_max),
             held_since_s: None,
             held_target: Vector2::zeros(),
             held_best_m: f64::INFINITY,
@@ -782,6 +772,7 @@ const ECHO_REPLAN_RISE: u8 = 32;
 /// out and the follower to drive it on round what held it; a shuttle of
 /// slide and drive up again takes about two seconds.
 const HELD_LIMIT_S: f64 = 3.0;
+
 /// Metres as whole millimetres, rounded up, as the map's clearances count
 /// them (254 at most).
 fn mm_up(m: f64) -> u8 {

@@ -17,6 +17,7 @@
 //!   place blocked and plans round it.
 
 use super::manoeuvre::Manoeuvre;
+use crate::brain::guard::min_range_m;
 use crate::controllers::{Command, Perception};
 use crate::geometry::Pose;
 use crate::hal::RobotDescription;
@@ -110,19 +111,18 @@ pub(crate) struct Steered {
 
 impl Escape {
     /// The escape of `robot`, whose top speed and turn rate are `v_max`
-    /// and `omega_max`; `min_ranges_m`: each sensor's minimum range.
-    pub fn new(
-        robot: &RobotDescription,
-        v_max: f64,
-        omega_max: f64,
-        min_ranges_m: Vec<f64>,
-    ) -> Self {
+    /// and `omega_max`.
+    pub fn new(robot: &RobotDescription, v_max: f64, omega_max: f64) -> Self {
         Escape {
             manoeuvre: Manoeuvre::new(v_max, omega_max),
             slide_speed: SLIDE_SPEED * v_max,
             omega_max,
             sensor_cos: robot.sensors.iter().map(|s| s.heading_rad.cos()).collect(),
-            min_ranges_m,
+            min_ranges_m: robot
+                .sensors
+                .iter()
+                .map(|s| min_range_m(&s.response))
+                .collect(),
             stuck_steps: 0,
             slid_m: 0.0,
             free_steps: 0,
@@ -405,7 +405,7 @@ mod tests {
                 cos(a).total_cmp(&cos(b))
             })
             .unwrap();
-        let mut escape = Escape::new(&robot, 0.3, 2.0, vec![0.02; robot.sensors.len()]);
+        let mut escape = Escape::new(&robot, 0.3, 2.0);
         let (pose, near) = (Pose::default(), reading(front, 0.03));
         let follower = Command {
             v_m_s: 0.3,
@@ -432,7 +432,7 @@ mod tests {
     #[test]
     fn held_with_no_manoeuvre_it_slides_and_with_no_slide_either_it_is_stuck() {
         let robot = RobotDescription::khepera_iii();
-        let mut escape = Escape::new(&robot, 0.3, 2.0, vec![0.02; robot.sensors.len()]);
+        let mut escape = Escape::new(&robot, 0.3, 2.0);
         let pose = Pose::default();
         let mut open = reading(0, 0.2);
         open.detections[0] = false;
@@ -453,7 +453,7 @@ mod tests {
         );
         assert!(on.committed && on.command.v_m_s > 0.0);
         // Nothing passes at all: held, with no way out, it counts stuck steps.
-        let mut stuck = Escape::new(&robot, 0.3, 2.0, vec![0.02; robot.sensors.len()]);
+        let mut stuck = Escape::new(&robot, 0.3, 2.0);
         for k in 1..=3 {
             let s = stuck.steer(
                 &situation(&pose, &open, true),
@@ -471,8 +471,7 @@ mod tests {
         let k4 = RobotDescription::khepera_iv();
         let gap = widest_beam_gap_rad(&k4);
         assert!((gap - core::f64::consts::FRAC_PI_4).abs() < 1e-9, "{gap}");
-        let looks_round =
-            |robot: &RobotDescription| Escape::new(robot, 0.2, 1.0, vec![0.0; 9]).scan_span_rad;
+        let looks_round = |robot: &RobotDescription| Escape::new(robot, 0.2, 1.0).scan_span_rad;
         assert_eq!(looks_round(&k4), gap);
         // The Khepera III's outline has flat sides well inside its
         // circumscribed circle: turning on the spot sweeps its corners.
