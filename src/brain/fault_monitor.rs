@@ -88,6 +88,8 @@ pub fn floor_run_needed(share: f64) -> u32 {
 pub const MEMORY_STEPS: u64 = 30;
 /// Two hits nearer than this are taken to lie on one surface (m).
 pub const SURFACE_GAP_M: f64 = 0.04;
+/// A surface shorter than this (m) has no direction, and crosses no beam.
+const MIN_SURFACE_M: f64 = 1e-9;
 /// A surface crossing a beam counts this much further away (m).
 pub const SLACK_M: f64 = 0.02;
 /// A surface crossing a beam must make the reading this many noise widths
@@ -428,11 +430,7 @@ impl FaultMonitor {
             let now = hit.map(world);
             if let (Some(a), Some(b)) = (beam.last_hit, now) {
                 if (a - b).norm() < SURFACE_GAP_M {
-                    self.surfaces.push_back(Surface {
-                        a,
-                        b,
-                        step: self.step,
-                    });
+                    remember(&mut self.surfaces, a, b, self.step);
                 }
             }
             beam.last_hit = now;
@@ -440,12 +438,7 @@ impl FaultMonitor {
         for &(i, j) in &self.neighbours {
             if let (Some(a), Some(b)) = (hits[i], hits[j]) {
                 if (a - b).norm() < SURFACE_GAP_M {
-                    let (a, b) = (world(a), world(b));
-                    self.surfaces.push_back(Surface {
-                        a,
-                        b,
-                        step: self.step,
-                    });
+                    remember(&mut self.surfaces, world(a), world(b), self.step);
                 }
             }
         }
@@ -495,6 +488,16 @@ fn range_spread_m(response: &SensorResponse, reading: u32, sd: f64) -> f64 {
     (shifted(sd) - shifted(-sd)).abs() / 2.0
 }
 
+/// Remembers the surface from `a` to `b` (odometry frame) seen on `step`,
+/// unless it has no length ([`MIN_SURFACE_M`]): a robot standing still
+/// would otherwise add one for every sensor that reads something, on
+/// every step, and none of them can cross a beam.
+fn remember(surfaces: &mut VecDeque<Surface>, a: Vector2<f64>, b: Vector2<f64>, step: u64) {
+    if (b - a).norm() >= MIN_SURFACE_M {
+        surfaces.push_back(Surface { a, b, step });
+    }
+}
+
 /// Whether a remembered surface crosses `beam` (robot at `pose`) no
 /// farther than `far` along it (where its sensor should read it clearly).
 fn surface_in_beam(surfaces: &[Surface], beam: &Beam, pose: &Pose, far: f64) -> bool {
@@ -503,17 +506,19 @@ fn surface_in_beam(surfaces: &[Surface], beam: &Beam, pose: &Pose, far: f64) -> 
     let dir = Vector2::new(heading.cos(), heading.sin());
     // Every surface is shorter than SURFACE_GAP_M, so one that crosses the
     // beam within `far` has its first end within `far + SURFACE_GAP_M` of
-    // the beam's origin (a micrometre is added for rounding): most
-    // remembered surfaces lie farther, and are passed by on a squared
-    // distance instead of two divisions. One whose first end lies more
-    // than that length behind the sensor lies wholly behind it.
-    let within2 = (far + SURFACE_GAP_M + 1e-6).powi(2);
+    // the beam's origin, no more than that length behind the sensor and no
+    // more than that length to either side of the beam's line (a
+    // micrometre is added for rounding). Most remembered surfaces fail one
+    // of these, and are passed by on a product or two instead of two
+    // divisions.
+    let gap = SURFACE_GAP_M + 1e-6;
+    let within2 = (far + gap).powi(2);
+    let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
     surfaces.iter().any(|s| {
         let w = s.a - origin;
-        if w.norm_squared() > within2 || w.dot(&dir) < -(SURFACE_GAP_M + 1e-6) {
+        if w.norm_squared() > within2 || w.dot(&dir) < -gap || cross(w, dir).abs() > gap {
             return false;
         }
-        let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
         // Where the beam's line meets the surface's: first (most surfaces
         // are not in the beam's way, and this needs no square root).
         let u = s.b - s.a;
@@ -526,7 +531,7 @@ fn surface_in_beam(surfaces: &[Surface], beam: &Beam, pose: &Pose, far: f64) -> 
         // Then whether the surface is long enough and crosses at more
         // than a grazing angle.
         let len = u.norm();
-        len >= 1e-9 && cross(dir, u / len).abs() >= GRAZING_RAD.sin()
+        len >= MIN_SURFACE_M && cross(dir, u / len).abs() >= GRAZING_RAD.sin()
     })
 }
 
