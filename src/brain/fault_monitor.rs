@@ -25,6 +25,19 @@
 //!   [`GRAZING_RAD`], so a beam running along a wall does not count. A
 //!   hit whose range one noise width moves by more than
 //!   [`HIT_RANGE_SPREAD_M`], where a response is flat, ends no surface.)
+//! - **A sensor read nothing where a surface is seen later**: the same
+//!   test the other way round in time, for exact readings (noise measured
+//!   below [`EXACT_NOISE_COUNTS`]). A surface first seen this step crosses
+//!   rays of a sensor that read nothing in the last [`MEMORY_STEPS`]
+//!   steps, where it would have read it clearly; once rays of one sensor
+//!   from [`CONFIRM_STEPS`] different steps are crossed, it is blind. A
+//!   dead sensor looking ahead sees nothing of a wall the robot drives
+//!   beside, but its rays crossed the wall before the sensors looking
+//!   abeam came to read it, which the first rule, comparing surfaces with
+//!   where the beam looks now, cannot tell. (Under noise a hit near a
+//!   box's corner may lie a centimetre beyond it, and a ray that passed
+//!   the corner a second before then looks crossed; there the first two
+//!   rules find a failed sensor anyway: see `docs/noise.md`.)
 //! - **A sensor is stuck**: under measurable noise (the readings' noise,
 //!   learned as by the navigator, at least [`NOISY_COUNTS`], and readings
 //!   that *flicker*: of the times a sensor read its floor two steps
@@ -114,6 +127,9 @@ pub const FLICKER_SHARE: f64 = 0.1;
 const FLICKER_RATE: f64 = 0.002;
 /// The noise (counts) above which an exact repeat is suspicious.
 pub const NOISY_COUNTS: f64 = 10.0;
+/// Readings whose noise is measured below this (counts) are exact: only
+/// then are the rays that read nothing checked against what was seen later.
+pub const EXACT_NOISE_COUNTS: f64 = 1.0;
 /// A wheel commanded at least this fast must count (rad/s).
 pub const TURNING_RAD_S: f64 = 0.5;
 /// The robot moved over a stuck reading's steps: this far (m) or this
@@ -251,6 +267,11 @@ pub struct FaultMonitor {
     /// begin (m): the farthest sensor's offset plus its range plus a
     /// surface's greatest length.
     reach_m: f64,
+    /// The rays of the last [`MEMORY_STEPS`] steps whose sensors read
+    /// nothing, and for each sensor how many of its rays a surface seen
+    /// later crosses.
+    quiet: VecDeque<QuietRay>,
+    crossed_rays: Vec<u32>,
     /// This step's readings, not yet checked.
     pending: Vec<u32>,
     has_pending: bool,
@@ -310,6 +331,8 @@ impl FaultMonitor {
                 .map(|s| s.x_m.hypot(s.y_m) + s.response.max_range_m())
                 .fold(0.0, f64::max)
                 + SURFACE_GAP_M,
+            quiet: VecDeque::new(),
+            crossed_rays: vec![0; robot.sensors.len()],
             pending: Vec::new(),
             has_pending: false,
         }
@@ -344,6 +367,7 @@ impl FaultMonitor {
         self.floor.observe(readings);
         let pose = self.odometry.pose;
         let sd = self.floor.noise_sd();
+        let exact = sd < EXACT_NOISE_COUNTS;
         // This step's hits, robot frame.
         let mut hits = core::mem::take(&mut self.hits);
         hits.clear();
@@ -368,10 +392,21 @@ impl FaultMonitor {
         );
         for (i, (&r, beam)) in readings.iter().zip(self.beams.iter_mut()).enumerate() {
             let reads_nothing = self.floor.widths_above_floor(i, r) <= MISS_WIDTHS;
-            let missed = reads_nothing
-                && beam
-                    .clear_reach(&self.floor, i)
-                    .is_some_and(|far| surface_in_beam(&self.near, beam, &pose, far));
+            let quiet = if reads_nothing {
+                beam.clear_reach(&self.floor, i)
+                    .map(|far| Ray::of(beam, &pose, far))
+            } else {
+                None
+            };
+            let missed = quiet.is_some_and(|ray| self.near.iter().any(|s| ray.crossed_by(s)));
+            if let Some(ray) = quiet.filter(|_| exact) {
+                self.quiet.push_back(QuietRay {
+                    ray,
+                    sensor: i,
+                    step: self.step,
+                    crossed: false,
+                });
+            }
             beam.misses = if missed { beam.misses + 1 } else { 0 };
             if beam.misses >= CONFIRM_STEPS && self.failure.is_none() {
                 self.failure = Some(Failure::SensorBlind { sensor: i });
@@ -449,7 +484,62 @@ impl FaultMonitor {
         {
             self.surfaces.pop_front();
         }
+        if exact {
+            self.check_quiet_rays();
+        } else {
+            self.quiet.clear();
+            self.crossed_rays.fill(0);
+        }
         self.hits = hits;
+    }
+
+    /// The surfaces first seen this step against the rays of the last
+    /// [`MEMORY_STEPS`] steps that read nothing: a sensor with
+    /// [`CONFIRM_STEPS`] of its rays crossed by what the other sensors saw
+    /// later is blind.
+    fn check_quiet_rays(&mut self) {
+        let step = self.step;
+        while self
+            .quiet
+            .front()
+            .is_some_and(|q| q.step + MEMORY_STEPS < step)
+        {
+            if let Some(q) = self.quiet.pop_front().filter(|q| q.crossed) {
+                self.crossed_rays[q.sensor] -= 1;
+            }
+        }
+        let fresh = self
+            .surfaces
+            .iter()
+            .rev()
+            .take_while(|s| s.step == step)
+            .count();
+        if fresh == 0 {
+            return;
+        }
+        let new = self.surfaces.range(self.surfaces.len() - fresh..);
+        // A ray a new surface crosses meets the box round them all (a
+        // micrometre wider, for rounding); most rays pass it by.
+        let mut lo = Vector2::repeat(f64::INFINITY);
+        let mut hi = Vector2::repeat(f64::NEG_INFINITY);
+        for s in new.clone() {
+            lo = lo.inf(&s.a.inf(&s.b));
+            hi = hi.sup(&s.a.sup(&s.b));
+        }
+        let (lo, hi) = (lo.add_scalar(-1e-6), hi.add_scalar(1e-6));
+        for q in self.quiet.iter_mut() {
+            let end = q.ray.origin + q.ray.dir * q.ray.far;
+            let (from, to) = (q.ray.origin.inf(&end), q.ray.origin.sup(&end));
+            let meets_box = from.x <= hi.x && from.y <= hi.y && lo.x <= to.x && lo.y <= to.y;
+            if q.step < step && !q.crossed && meets_box && new.clone().any(|s| q.ray.crossed_by(s))
+            {
+                q.crossed = true;
+                self.crossed_rays[q.sensor] += 1;
+                if self.crossed_rays[q.sensor] >= CONFIRM_STEPS && self.failure.is_none() {
+                    self.failure = Some(Failure::SensorBlind { sensor: q.sensor });
+                }
+            }
+        }
     }
 
     /// Folds in the encoder counts.
@@ -498,25 +588,43 @@ fn remember(surfaces: &mut VecDeque<Surface>, a: Vector2<f64>, b: Vector2<f64>, 
     }
 }
 
-/// Whether a remembered surface crosses `beam` (robot at `pose`) no
-/// farther than `far` along it (where its sensor should read it clearly).
-fn surface_in_beam(surfaces: &[Surface], beam: &Beam, pose: &Pose, far: f64) -> bool {
-    let origin = pose.transform_point(beam.at);
-    let heading = pose.theta + beam.heading_rad;
-    let dir = Vector2::new(heading.cos(), heading.sin());
-    // Every surface is shorter than SURFACE_GAP_M, so one that crosses the
-    // beam within `far` has its first end within `far + SURFACE_GAP_M` of
-    // the beam's origin, no more than that length behind the sensor and no
-    // more than that length to either side of the beam's line (a
-    // micrometre is added for rounding). Most remembered surfaces fail one
-    // of these, and are passed by on a product or two instead of two
-    // divisions.
-    let gap = SURFACE_GAP_M + 1e-6;
-    let within2 = (far + gap).powi(2);
-    let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
-    surfaces.iter().any(|s| {
+/// A beam as it looked on one step, in the odometry frame: where it
+/// started, which way it looked, and how far along it a surface would
+/// have read clearly ([`Beam::clear_reach`]).
+#[derive(Debug, Clone, Copy)]
+struct Ray {
+    origin: Vector2<f64>,
+    dir: Vector2<f64>,
+    far: f64,
+}
+
+impl Ray {
+    /// `beam` with the robot at `pose`, out to `far`.
+    fn of(beam: &Beam, pose: &Pose, far: f64) -> Ray {
+        let heading = pose.theta + beam.heading_rad;
+        Ray {
+            origin: pose.transform_point(beam.at),
+            dir: Vector2::new(heading.cos(), heading.sin()),
+            far,
+        }
+    }
+
+    /// Whether surface `s` crosses the ray no farther than its `far`, at
+    /// more than a grazing angle.
+    fn crossed_by(&self, s: &Surface) -> bool {
+        let (origin, dir, far) = (self.origin, self.dir, self.far);
+        // Every surface is shorter than SURFACE_GAP_M, so one that crosses
+        // the beam within `far` has its first end within `far +
+        // SURFACE_GAP_M` of the beam's origin, no more than that length
+        // behind the sensor and no more than that length to either side of
+        // the beam's line (a micrometre is added for rounding). Most
+        // remembered surfaces fail one of these, and are passed by on a
+        // product or two instead of two divisions.
+        let gap = SURFACE_GAP_M + 1e-6;
+        let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
         let w = s.a - origin;
-        if w.norm_squared() > within2 || w.dot(&dir) < -gap || cross(w, dir).abs() > gap {
+        if w.norm_squared() > (far + gap).powi(2) || w.dot(&dir) < -gap || cross(w, dir).abs() > gap
+        {
             return false;
         }
         // Where the beam's line meets the surface's: first (most surfaces
@@ -532,7 +640,17 @@ fn surface_in_beam(surfaces: &[Surface], beam: &Beam, pose: &Pose, far: f64) -> 
         // than a grazing angle.
         let len = u.norm();
         len >= MIN_SURFACE_M && cross(dir, u / len).abs() >= GRAZING_RAD.sin()
-    })
+    }
+}
+
+/// A ray of a sensor that read nothing, and whether a surface seen since
+/// crosses it.
+#[derive(Debug, Clone, Copy)]
+struct QuietRay {
+    ray: Ray,
+    sensor: usize,
+    step: u64,
+    crossed: bool,
 }
 
 /// A brain with a fault monitor between it and the robot.
@@ -651,7 +769,7 @@ mod tests {
     use crate::hal::RobotDescription;
 
     /// Whether a surface crosses the beam within `far`, tested on every
-    /// surface without passing any by first (what `surface_in_beam`
+    /// surface without passing any by first (what `Ray::crossed_by`
     /// answered before it did).
     fn crosses_plainly(surfaces: &[Surface], beam: &Beam, pose: &Pose, far: f64) -> bool {
         let origin = pose.transform_point(beam.at);
@@ -699,7 +817,8 @@ mod tests {
             let pose = Pose::new(unit() * 0.02, unit() * 0.02, unit() * 6.0 - 3.0);
             for beam in &monitor.beams {
                 for far in [0.02, 0.08, beam.range_m] {
-                    let answer = surface_in_beam(&surfaces, beam, &pose, far);
+                    let ray = Ray::of(beam, &pose, far);
+                    let answer = surfaces.iter().any(|s| ray.crossed_by(s));
                     assert_eq!(answer, crosses_plainly(&surfaces, beam, &pose, far));
                     crossed += answer as usize;
                     missed += !answer as usize;
@@ -887,6 +1006,24 @@ mod tests {
                 "noise {noise}: {step}"
             );
         }
+    }
+
+    #[test]
+    fn a_sensor_dead_beside_a_wall_is_flagged_once_a_neighbour_sees_where_it_looked() {
+        // A wall along the robot's left, 0.1 m from its centre line, and
+        // sensor 2 (42°) dead from the start: its rays crossed the wall
+        // ahead, where sensor 1 (75°) reads it a few steps later. No
+        // surface seen crosses the dead beam where it looks now.
+        let mut fake = Fake::new(0.1);
+        fake.normal_rad = core::f64::consts::FRAC_PI_2;
+        let (stopped, failure, _) = run(fake, 40, Some((0, 2)));
+        assert_eq!(failure, Some(Failure::SensorBlind { sensor: 2 }));
+        let step = stopped.unwrap();
+        assert!(step <= 15, "{step}");
+        // Alive, it is not flagged.
+        let mut fake = Fake::new(0.1);
+        fake.normal_rad = core::f64::consts::FRAC_PI_2;
+        assert_eq!(run(fake, 40, None).1, None);
     }
 
     #[test]
