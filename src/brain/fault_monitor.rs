@@ -27,7 +27,7 @@
 //!   [`HIT_RANGE_SPREAD_M`], where a response is flat, ends no surface.)
 //! - **A sensor read nothing where a surface is seen later**: the same
 //!   test the other way round in time, for exact readings (noise measured
-//!   below [`EXACT_NOISE_COUNTS`]). A surface first seen this step crosses
+//!   below [`EXACT_NOISE_COUNTS`](super::reading_floor::EXACT_NOISE_COUNTS)). A surface first seen this step crosses
 //!   rays of a sensor that read nothing in the last [`MEMORY_STEPS`]
 //!   steps, where it would have read it clearly; once rays of one sensor
 //!   from [`CONFIRM_STEPS`] different steps are crossed, it is blind. A
@@ -127,9 +127,6 @@ pub const FLICKER_SHARE: f64 = 0.1;
 const FLICKER_RATE: f64 = 0.002;
 /// The noise (counts) above which an exact repeat is suspicious.
 pub const NOISY_COUNTS: f64 = 10.0;
-/// Readings whose noise is measured below this (counts) are exact: only
-/// then are the rays that read nothing checked against what was seen later.
-pub const EXACT_NOISE_COUNTS: f64 = 1.0;
 /// A wheel commanded at least this fast must count (rad/s).
 pub const TURNING_RAD_S: f64 = 0.5;
 /// The robot moved over a stuck reading's steps: this far (m) or this
@@ -367,7 +364,7 @@ impl FaultMonitor {
         self.floor.observe(readings);
         let pose = self.odometry.pose;
         let sd = self.floor.noise_sd();
-        let exact = sd < EXACT_NOISE_COUNTS;
+        let exact = self.floor.exact();
         // This step's hits, robot frame.
         let mut hits = core::mem::take(&mut self.hits);
         hits.clear();
@@ -402,6 +399,7 @@ impl FaultMonitor {
             if let Some(ray) = quiet.filter(|_| exact) {
                 self.quiet.push_back(QuietRay {
                     ray,
+                    bounds: ray.bounds(),
                     sensor: i,
                     step: self.step,
                     crossed: false,
@@ -528,8 +526,7 @@ impl FaultMonitor {
         }
         let (lo, hi) = (lo.add_scalar(-1e-6), hi.add_scalar(1e-6));
         for q in self.quiet.iter_mut() {
-            let end = q.ray.origin + q.ray.dir * q.ray.far;
-            let (from, to) = (q.ray.origin.inf(&end), q.ray.origin.sup(&end));
+            let (from, to) = q.bounds;
             let meets_box = from.x <= hi.x && from.y <= hi.y && lo.x <= to.x && lo.y <= to.y;
             if q.step < step && !q.crossed && meets_box && new.clone().any(|s| q.ray.crossed_by(s))
             {
@@ -609,6 +606,12 @@ impl Ray {
         }
     }
 
+    /// The corners of the smallest box round the ray out to its `far`.
+    fn bounds(&self) -> (Vector2<f64>, Vector2<f64>) {
+        let end = self.origin + self.dir * self.far;
+        (self.origin.inf(&end), self.origin.sup(&end))
+    }
+
     /// Whether surface `s` crosses the ray no farther than its `far`, at
     /// more than a grazing angle.
     fn crossed_by(&self, s: &Surface) -> bool {
@@ -648,6 +651,8 @@ impl Ray {
 #[derive(Debug, Clone, Copy)]
 struct QuietRay {
     ray: Ray,
+    /// The box round it ([`Ray::bounds`]).
+    bounds: (Vector2<f64>, Vector2<f64>),
     sensor: usize,
     step: u64,
     crossed: bool,

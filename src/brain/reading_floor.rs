@@ -50,6 +50,10 @@ const SAME_SHARE_RATE: f64 = 0.002;
 /// pairs repeat exactly.
 pub(crate) const NOISY_BELOW_SAME_SHARE: f64 = 0.6;
 
+/// Readings whose noise is estimated below this (counts) are exact (see
+/// [`ReadingFloor::exact`]).
+pub(crate) const EXACT_NOISE_COUNTS: f64 = 1.0;
+
 /// Quiet pairs after which [`ReadingFloor::measured_noisy`] trusts the
 /// share of repeats (a plain mean over them: 50 to 100 steps of a robot's
 /// quiet sensors).
@@ -163,6 +167,13 @@ impl ReadingFloor {
         } else {
             0.0
         }
+    }
+
+    /// Whether the readings are exact: their noise estimated below
+    /// [`EXACT_NOISE_COUNTS`]. Only exact hits are trusted to the
+    /// millimetre, enough to trace surfaces through two of them.
+    pub fn exact(&self) -> bool {
+        self.noise_sd() < EXACT_NOISE_COUNTS
     }
 
     /// The spread of successive quiet readings, as a noise width (counts).

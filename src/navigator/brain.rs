@@ -704,7 +704,7 @@ impl NavigatorBrain {
                 &self.readings,
                 &self.perception,
                 pose,
-                self.sensing.noise_sd() < EXACT_NOISE_COUNTS,
+                self.sensing.exact(),
             ));
         } else {
             self.guard_readings.extend_from_slice(&self.readings);
@@ -803,10 +803,6 @@ fn prefer_mm(s: &NavigatorSettings, plan_radius_m: f64, plan_mm: u8) -> u8 {
 /// Nearer the waypoint by this (m) is progress out of a hold (creeping
 /// in by the fan's millimetres is not).
 const HELD_PROGRESS_M: f64 = 0.02;
-
-/// Readings whose noise is estimated below this (counts) are exact
-/// enough to trace surfaces through (see `super::gaps`).
-const EXACT_NOISE_COUNTS: f64 = 1.0;
 
 /// Where to centre the map window: between the robot and the goal, but
 /// no more than a quarter of the window from the robot.

@@ -283,9 +283,10 @@ impl IrInterpretation {
         (lo..=hi).contains(&r)
     }
 
-    /// The estimated noise on a reading (counts).
-    pub fn noise_sd(&self) -> f64 {
-        self.floor.noise_sd()
+    /// Whether the readings are exact enough to trace surfaces through
+    /// (see `super::gaps` and [`ReadingFloor::exact`]).
+    pub fn exact(&self) -> bool {
+        self.floor.exact()
     }
 }
 
@@ -343,7 +344,7 @@ mod tests {
         for _ in 0..60 {
             s.interpret(&mut [18; 9]);
         }
-        assert_eq!(s.noise_sd(), 0.0);
+        assert_eq!(s.floor.noise_sd(), 0.0);
         let mut r = [18, 19, 20, 300, 3960, 18, 18, 18, 18];
         let before = r;
         s.interpret(&mut r);
