@@ -1,6 +1,7 @@
-//! A fault monitor: a layer that wraps any [`Brain`], watches what passes
-//! between it and the robot — IR readings, encoder counts, wheel commands —
-//! and stops the robot, with a [`BrainError::Fault`] (the run's outcome
+//! A fault monitor: a layer that wraps any [`Brain`](super::Brain),
+//! watches what passes between it and the robot — IR readings, encoder
+//! counts, wheel commands — and stops the robot, with a
+//! [`BrainError::Fault`](super::BrainError::Fault) (the run's outcome
 //! `fault`), when the hardware has failed in a way that could make the
 //! brain drive into something.
 //!
@@ -59,19 +60,27 @@
 //!
 //! The rates of false alarms (runs stopped with no fault scheduled) are
 //! measured in `docs/noise.md`.
+//!
+//! Where its parts live: this file holds the rules ([`FaultMonitor`]);
+//! `beam.rs` what it keeps of each sensor; `surfaces.rs` the surfaces
+//! the beams saw and the rays that read nothing, and when one crosses
+//! the other; `monitored.rs` the layer that puts the monitor between a
+//! brain and its robot ([`FaultMonitored`]).
+
+mod beam;
+mod monitored;
+mod surfaces;
+
+pub use monitored::FaultMonitored;
 
 use super::reading_floor::ReadingFloor;
-use super::{
-    Annotation, Brain, BrainError, BrainHardware, BrainRobot, BrainSetup, HardwareError, StateInfo,
-    StepReport,
-};
-use crate::geometry::Pose;
-use crate::hal::{
-    ErrorType, ProximitySensors, RangeSensors, SensorResponse, WheelDrive, WheelEncoders,
-};
+use super::BrainSetup;
+use crate::hal::SensorResponse;
 use crate::supervisor::Odometry;
+use beam::Beam;
 use nalgebra::Vector2;
 use std::collections::VecDeque;
+use surfaces::{remember, QuietRay, Ray, Surface};
 
 /// How many steps running a fault's evidence must hold.
 pub const CONFIRM_STEPS: u32 = 3;
@@ -172,66 +181,6 @@ impl core::fmt::Display for Failure {
             ),
         }
     }
-}
-
-/// One sensor as the monitor sees it.
-#[derive(Debug, Clone)]
-struct Beam {
-    at: Vector2<f64>,
-    dir: Vector2<f64>,
-    heading_rad: f64,
-    response: SensorResponse,
-    range_m: f64,
-    /// The reading a surface [`SLACK_M`] beyond each of the beam's
-    /// [`CROSSINGS`] + 1 evenly spaced crossings would give (they depend on
-    /// the sensor alone, so they are worked out once).
-    expected_beyond: [u32; CROSSINGS + 1],
-    /// Its hit on the last step (odometry frame).
-    last_hit: Option<Vector2<f64>>,
-    /// Its readings two steps and one step ago.
-    previous: [u32; 2],
-    misses: u32,
-    /// The reading repeated, for how many steps, from which pose, and the
-    /// share of its quiet readings above its floor when the run began.
-    repeated: (u32, u32, Pose, f64),
-    /// The share of its quiet readings above its floor (a moving average),
-    /// and how many it has seen.
-    above_floor_share: f64,
-    quiet_readings: u64,
-    /// The farthest crossing a miss looks for ([`Beam::clear_reach`]),
-    /// with the sensor's floor and the noise estimate it was worked out
-    /// for.
-    clear_reach: Option<((f64, f64), Option<f64>)>,
-}
-
-impl Beam {
-    /// The farthest of the beam's crossings (m) whose reading, [`SLACK_M`]
-    /// further, sensor `i` would still read clearly above its floor;
-    /// `None` for none. It depends on the sensor's floor and the noise
-    /// estimate alone, which seldom change, so it is kept until they do
-    /// (it takes up to [`CROSSINGS`] + 1 readings to work out).
-    fn clear_reach(&mut self, floor: &ReadingFloor, i: usize) -> Option<f64> {
-        let key = (floor.floor(i), floor.noise_sd());
-        if let Some((kept_for, far)) = self.clear_reach {
-            if kept_for == key {
-                return far;
-            }
-        }
-        let far = (0..=CROSSINGS)
-            .take_while(|&k| floor.widths_above_floor(i, self.expected_beyond[k]) >= EXPECT_WIDTHS)
-            .last()
-            .map(|k| self.range_m * k as f64 / CROSSINGS as f64);
-        self.clear_reach = Some((key, far));
-        far
-    }
-}
-
-/// A surface seen: a segment in the odometry frame, and the step it was seen on.
-#[derive(Debug, Clone, Copy)]
-struct Surface {
-    a: Vector2<f64>,
-    b: Vector2<f64>,
-    step: u64,
 }
 
 /// The monitor's state: what it has seen and what it concluded.
@@ -575,203 +524,14 @@ fn range_spread_m(response: &SensorResponse, reading: u32, sd: f64) -> f64 {
     (shifted(sd) - shifted(-sd)).abs() / 2.0
 }
 
-/// Remembers the surface from `a` to `b` (odometry frame) seen on `step`,
-/// unless it has no length ([`MIN_SURFACE_M`]): a robot standing still
-/// would otherwise add one for every sensor that reads something, on
-/// every step, and none of them can cross a beam.
-fn remember(surfaces: &mut VecDeque<Surface>, a: Vector2<f64>, b: Vector2<f64>, step: u64) {
-    if (b - a).norm() >= MIN_SURFACE_M {
-        surfaces.push_back(Surface { a, b, step });
-    }
-}
-
-/// A beam as it looked on one step, in the odometry frame: where it
-/// started, which way it looked, and how far along it a surface would
-/// have read clearly ([`Beam::clear_reach`]).
-#[derive(Debug, Clone, Copy)]
-struct Ray {
-    origin: Vector2<f64>,
-    dir: Vector2<f64>,
-    far: f64,
-}
-
-impl Ray {
-    /// `beam` with the robot at `pose`, out to `far`.
-    fn of(beam: &Beam, pose: &Pose, far: f64) -> Ray {
-        let heading = pose.theta + beam.heading_rad;
-        Ray {
-            origin: pose.transform_point(beam.at),
-            dir: Vector2::new(heading.cos(), heading.sin()),
-            far,
-        }
-    }
-
-    /// The corners of the smallest box round the ray out to its `far`.
-    fn bounds(&self) -> (Vector2<f64>, Vector2<f64>) {
-        let end = self.origin + self.dir * self.far;
-        (self.origin.inf(&end), self.origin.sup(&end))
-    }
-
-    /// Whether surface `s` crosses the ray no farther than its `far`, at
-    /// more than a grazing angle.
-    fn crossed_by(&self, s: &Surface) -> bool {
-        let (origin, dir, far) = (self.origin, self.dir, self.far);
-        // Every surface is shorter than SURFACE_GAP_M, so one that crosses
-        // the beam within `far` has its first end within `far +
-        // SURFACE_GAP_M` of the beam's origin, no more than that length
-        // behind the sensor and no more than that length to either side of
-        // the beam's line (a micrometre is added for rounding). Most
-        // remembered surfaces fail one of these, and are passed by on a
-        // product or two instead of two divisions.
-        let gap = SURFACE_GAP_M + 1e-6;
-        let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
-        let w = s.a - origin;
-        if w.norm_squared() > (far + gap).powi(2) || w.dot(&dir) < -gap || cross(w, dir).abs() > gap
-        {
-            return false;
-        }
-        // Where the beam's line meets the surface's: first (most surfaces
-        // are not in the beam's way, and this needs no square root).
-        let u = s.b - s.a;
-        let denom = cross(dir, u);
-        let t = cross(w, u) / denom;
-        let along = cross(w, dir) / denom;
-        if !((0.0..=1.0).contains(&along) && t > 0.0 && t <= far) {
-            return false;
-        }
-        // Then whether the surface is long enough and crosses at more
-        // than a grazing angle.
-        let len = u.norm();
-        len >= MIN_SURFACE_M && cross(dir, u / len).abs() >= GRAZING_RAD.sin()
-    }
-}
-
-/// A ray of a sensor that read nothing, and whether a surface seen since
-/// crosses it.
-#[derive(Debug, Clone, Copy)]
-struct QuietRay {
-    ray: Ray,
-    /// The box round it ([`Ray::bounds`]).
-    bounds: (Vector2<f64>, Vector2<f64>),
-    sensor: usize,
-    step: u64,
-    crossed: bool,
-}
-
-/// A brain with a fault monitor between it and the robot.
-#[derive(Debug)]
-pub struct FaultMonitored<B> {
-    inner: B,
-    monitor: FaultMonitor,
-}
-
-impl<B> FaultMonitored<B> {
-    /// `inner`, watched by `monitor`.
-    pub fn new(inner: B, monitor: FaultMonitor) -> Self {
-        FaultMonitored { inner, monitor }
-    }
-
-    /// The brain it wraps.
-    pub fn inner(&self) -> &B {
-        &self.inner
-    }
-
-    /// The monitor.
-    pub fn monitor(&self) -> &FaultMonitor {
-        &self.monitor
-    }
-}
-
-/// The robot the wrapped brain drives: the real one, watched.
-struct Watched<'m, 'r, 'a> {
-    robot: &'r mut BrainRobot<'a>,
-    monitor: &'m mut FaultMonitor,
-}
-
-impl ErrorType for Watched<'_, '_, '_> {
-    type Error = HardwareError;
-}
-
-impl ProximitySensors for Watched<'_, '_, '_> {
-    fn read_proximity_sensors(&mut self, readings: &mut [u32]) -> Result<(), HardwareError> {
-        self.robot.read_proximity_sensors(readings)?;
-        self.monitor.observe_readings(readings);
-        Ok(())
-    }
-}
-
-impl BrainHardware for Watched<'_, '_, '_> {
-    fn range_sensors(&mut self) -> Option<&mut dyn RangeSensors<Error = HardwareError>> {
-        self.robot.range_sensors()
-    }
-}
-
-impl WheelEncoders for Watched<'_, '_, '_> {
-    fn read_wheel_encoders(&mut self) -> Result<[i64; 2], HardwareError> {
-        let ticks = self.robot.read_wheel_encoders()?;
-        self.monitor.observe_ticks(ticks);
-        Ok(ticks)
-    }
-}
-
-impl WheelDrive for Watched<'_, '_, '_> {
-    fn set_wheel_drive_rates(&mut self, left: f64, right: f64) -> Result<(), HardwareError> {
-        self.monitor.check();
-        if self.monitor.failure.is_some() {
-            return self.robot.set_wheel_drive_rates(0.0, 0.0);
-        }
-        self.monitor.observe_command(left, right);
-        self.robot.set_wheel_drive_rates(left, right)
-    }
-}
-
-impl<B: Brain> Brain for FaultMonitored<B> {
-    fn step(&mut self, robot: &mut BrainRobot<'_>, dt_s: f64) -> Result<StepReport, BrainError> {
-        if let Some(failure) = self.monitor.failure {
-            let _ = robot.set_wheel_drive_rates(0.0, 0.0);
-            return Err(BrainError::Fault(failure.to_string()));
-        }
-        let mut watched = Watched {
-            robot,
-            monitor: &mut self.monitor,
-        };
-        let report = self.inner.step(&mut watched, dt_s)?;
-        self.monitor.check();
-        match self.monitor.failure {
-            Some(failure) => {
-                let _ = robot.set_wheel_drive_rates(0.0, 0.0);
-                Err(BrainError::Fault(failure.to_string()))
-            }
-            None => Ok(report),
-        }
-    }
-
-    fn state(&self) -> &'static str {
-        self.inner.state()
-    }
-
-    fn states(&self) -> &'static [StateInfo] {
-        self.inner.states()
-    }
-
-    fn estimated_pose(&self) -> Option<Pose> {
-        self.inner.estimated_pose()
-    }
-
-    fn unreachable_reason(&self) -> Option<&str> {
-        self.inner.unreachable_reason()
-    }
-
-    fn annotations(&self, out: &mut Vec<Annotation>) {
-        self.inner.annotations(out);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::brain::{AnyRobot, BrainSetup, Status};
-    use crate::hal::RobotDescription;
+    use crate::brain::{
+        AnyRobot, Brain, BrainError, BrainRobot, BrainSetup, StateInfo, Status, StepReport,
+    };
+    use crate::geometry::Pose;
+    use crate::hal::{ErrorType, ProximitySensors, RobotDescription, WheelDrive, WheelEncoders};
 
     /// Whether a surface crosses the beam within `far`, tested on every
     /// surface without passing any by first (what `Ray::crossed_by`
