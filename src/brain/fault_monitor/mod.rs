@@ -46,7 +46,7 @@
 //!   between, which noise gives about half the time and a surface coming
 //!   into range almost never), the exact
 //!   same reading on [`STUCK_STEPS`] steps running, or at its floor on
-//!   [`floor_run_needed`] steps (at least [`STUCK_AT_FLOOR_STEPS`]; a live
+//!   [`floor_run_needed`](stuck::floor_run_needed) steps (at least [`STUCK_AT_FLOOR_STEPS`]; a live
 //!   sensor's readings are clamped at the floor, so they repeat there
 //!   now and then), while the robot moved or turned (its odometry). A
 //!   dead sensor reading its floor is one such. A reading at the ceiling
@@ -61,14 +61,18 @@
 //! The rates of false alarms (runs stopped with no fault scheduled) are
 //! measured in `docs/noise.md`.
 //!
-//! Where its parts live: this file holds the rules ([`FaultMonitor`]);
-//! `beam.rs` what it keeps of each sensor; `surfaces.rs` the surfaces
-//! the beams saw and the rays that read nothing, and when one crosses
-//! the other; `monitored.rs` the layer that puts the monitor between a
-//! brain and its robot ([`FaultMonitored`]).
+//! Where its parts live: this file holds the monitor ([`FaultMonitor`]),
+//! the rules' parameters and the two blindness rules; `beam.rs` what it
+//! keeps of each sensor; `surfaces.rs` the surfaces the beams saw and the
+//! rays that read nothing, and when one crosses the other; `stuck.rs` the
+//! stuck rule; `encoders.rs` the encoder rule; `monitored.rs` the layer
+//! that puts the monitor between a brain and its robot
+//! ([`FaultMonitored`]).
 
 mod beam;
+mod encoders;
 mod monitored;
+mod stuck;
 mod surfaces;
 
 pub use monitored::FaultMonitored;
@@ -78,8 +82,10 @@ use super::BrainSetup;
 use crate::hal::SensorResponse;
 use crate::supervisor::Odometry;
 use beam::Beam;
+use encoders::EncoderWatch;
 use nalgebra::Vector2;
 use std::collections::VecDeque;
+use stuck::Flicker;
 use surfaces::{remember, QuietRay, Ray, Surface};
 
 /// How many steps running a fault's evidence must hold.
@@ -89,23 +95,12 @@ pub const STUCK_STEPS: u32 = 6;
 /// At least this many steps running a reading at its floor must repeat to
 /// be stuck (a live sensor under noise facing open space reads its floor
 /// about every other step; one whose offset is below the floor more
-/// often, and needs a longer run: see [`floor_run_needed`]).
+/// often, and needs a longer run: see [`floor_run_needed`](stuck::floor_run_needed)).
 pub const STUCK_AT_FLOOR_STEPS: u32 = 40;
 
 /// How fast a sensor's share of readings above its floor follows.
 const ABOVE_SHARE_RATE: f64 = 0.01;
 
-/// How many floor readings in a row are stuck for a sensor that reads
-/// above its floor `share` of the time facing open space: a run that long
-/// happens about once in 10^10 runs of a live sensor (never for a share
-/// below 2 %, which cannot be told from a dead sensor).
-pub fn floor_run_needed(share: f64) -> u32 {
-    if share < 0.02 {
-        return u32::MAX;
-    }
-    let steps = (1e-10f64).ln() / (1.0 - share.min(0.99)).ln();
-    (steps.ceil() as u32).max(STUCK_AT_FLOOR_STEPS)
-}
 /// How long the monitor remembers the surfaces it saw (steps).
 pub const MEMORY_STEPS: u64 = 30;
 /// Two hits nearer than this are taken to lie on one surface (m).
@@ -193,17 +188,11 @@ pub struct FaultMonitor {
     odometry: Odometry,
     surfaces: VecDeque<Surface>,
     step: u64,
-    /// The last counts, the steps each wheel has not counted while driven.
-    ticks: Option<[i64; 2]>,
-    still: [u32; 2],
-    /// The last wheel command (rad/s).
-    command: [f64; 2],
+    /// The wheels' counts and commands.
+    encoders: EncoderWatch,
     failure: Option<Failure>,
-    /// Among a sensor's readings at its floor two steps apart, the share
-    /// with a reading above the floor between them (noise flickers; a
-    /// surface coming into range stays), and how many it has seen.
-    flicker_share: f64,
-    flickers: u64,
+    /// How often the readings flicker, as noise makes them.
+    flicker: Flicker,
     /// Scratch: this step's hits (robot frame).
     hits: Vec<Option<Vector2<f64>>>,
     /// Scratch: the remembered surfaces near enough the robot this step
@@ -263,12 +252,9 @@ impl FaultMonitor {
             ),
             surfaces: VecDeque::new(),
             step: 0,
-            ticks: None,
-            still: [0; 2],
-            command: [0.0; 2],
+            encoders: EncoderWatch::default(),
             failure: None,
-            flicker_share: 0.0,
-            flickers: 0,
+            flicker: Flicker::default(),
             hits: Vec::new(),
             near: Vec::new(),
             reach_m: robot
@@ -359,50 +345,14 @@ impl FaultMonitor {
                 self.failure = Some(Failure::SensorBlind { sensor: i });
             }
             // Exact repeats under noise while the robot moves.
-            let (value, count, since, share) = beam.repeated;
-            // At its floor a live sensor's readings repeat now and then
-            // even under noise (they are clamped there): how long a run of
-            // them is surprising depends on how often the sensor has read
-            // above its floor (its share before the run began). A reading
-            // at the ceiling (touching) is no sign of a fault.
-            let (lo, hi) = beam.response.reading_range();
-            // Within a count of the sensor's learned floor.
-            let floor_i = self.floor.floor(i);
-            let near_floor = |x: u32| (x as f64) <= floor_i + 1.0;
-            let at_floor = r <= lo || near_floor(r);
-            if reads_nothing || at_floor {
-                // A plain mean over its first quiet readings, a moving average after.
-                let above = if at_floor { 0.0 } else { 1.0 };
-                beam.quiet_readings += 1;
-                let rate = (1.0 / beam.quiet_readings as f64).max(ABOVE_SHARE_RATE);
-                beam.above_floor_share += rate * (above - beam.above_floor_share);
-            }
-            beam.repeated = if r == value {
-                (value, count + 1, since, share)
-            } else {
-                (r, 1, pose, beam.above_floor_share)
+            let reading = stuck::Reading {
+                value: r,
+                floor: self.floor.floor(i),
+                reads_nothing,
+                sd,
             };
-            let (_, count, since, share) = beam.repeated;
-            let needed = if r >= hi {
-                u32::MAX
-            } else if at_floor {
-                floor_run_needed(share)
-            } else {
-                STUCK_STEPS
-            };
-            let moved = (pose.position() - since.position()).norm() >= MOVED_M
-                || crate::geometry::normalize_angle(pose.theta - since.theta).abs() >= TURNED_RAD;
-            // Flicker: above the floor for one step between two at it.
-            let [before, last] = beam.previous;
-            if self.step > 2 && near_floor(r) && near_floor(before) {
-                let flicker = if near_floor(last) { 0.0 } else { 1.0 };
-                self.flickers += 1;
-                let rate = (1.0 / self.flickers as f64).max(FLICKER_RATE);
-                self.flicker_share += rate * (flicker - self.flicker_share);
-            }
-            beam.previous = [last, r];
-            let noisy = self.flicker_share >= FLICKER_SHARE && sd >= NOISY_COUNTS;
-            if noisy && count >= needed && moved && self.failure.is_none() {
+            let stuck = stuck::note(beam, &mut self.flicker, reading, self.step, &pose);
+            if stuck && self.failure.is_none() {
                 self.failure = Some(Failure::SensorStuck { sensor: i });
             }
         }
@@ -491,26 +441,16 @@ impl FaultMonitor {
     /// Folds in the encoder counts.
     pub fn observe_ticks(&mut self, ticks: [i64; 2]) {
         self.odometry.update(ticks);
-        if let Some(before) = self.ticks {
-            let counted = [ticks[0] != before[0], ticks[1] != before[1]];
-            for w in 0..2 {
-                let driven = self.command[w].abs() >= TURNING_RAD_S;
-                self.still[w] = if driven && !counted[w] && counted[1 - w] {
-                    self.still[w] + 1
-                } else {
-                    0
-                };
-                if self.still[w] >= CONFIRM_STEPS && self.failure.is_none() {
-                    self.failure = Some(Failure::EncoderStopped { wheel: w });
-                }
+        if let Some(wheel) = self.encoders.counted(ticks) {
+            if self.failure.is_none() {
+                self.failure = Some(Failure::EncoderStopped { wheel });
             }
         }
-        self.ticks = Some(ticks);
     }
 
     /// Notes the wheel command sent (rad/s).
     pub fn observe_command(&mut self, left: f64, right: f64) {
-        self.command = [left, right];
+        self.encoders.commanded(left, right);
     }
 }
 
@@ -820,9 +760,9 @@ mod tests {
 
     #[test]
     fn floor_runs_needed_grow_as_a_sensor_reads_its_floor_more_often() {
-        assert_eq!(floor_run_needed(0.5), STUCK_AT_FLOOR_STEPS);
-        assert!(floor_run_needed(0.1) > 200);
-        assert_eq!(floor_run_needed(0.01), u32::MAX);
+        assert_eq!(stuck::floor_run_needed(0.5), STUCK_AT_FLOOR_STEPS);
+        assert!(stuck::floor_run_needed(0.1) > 200);
+        assert_eq!(stuck::floor_run_needed(0.01), u32::MAX);
     }
 
     #[test]
