@@ -56,7 +56,7 @@
 //! [`Guarded`] layer (`src/brain/guard.rs`), which
 //! scales each wheel command so that no sensor reading says the body
 //! would come nearer than the stop distance along the commanded motion,
-//! inside a [`FaultMonitored`] layer (`src/brain/fault_monitor.rs`,
+//! inside a [`FaultMonitored`] layer (`src/brain/fault_monitor/`,
 //! `monitor.enabled`), which stops the robot with outcome `fault` when a
 //! sensor or an encoder fails. With the monitor on, the navigator adds
 //! two rules of its own: a near reading that vanishes while the robot
