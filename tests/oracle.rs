@@ -713,6 +713,56 @@ fn the_cli_prints_the_verdict_of_a_map_and_counts_random_ones() {
     assert!(String::from_utf8_lossy(&missing.stderr).contains("no-such-map.toml"));
 }
 
+#[test]
+fn the_cli_gives_margins_of_a_map_and_of_random_ones_by_class() {
+    use assert_cmd::Command;
+    let maze = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/maze.toml");
+    let out = Command::cargo_bin("sobot")
+        .unwrap()
+        .args(["oracle", "--map", maze, "--json", "--margin"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let m = Map::load(maze).unwrap();
+    let expected = sobot::oracle::margin(
+        &m.obstacles,
+        &m.placements()[0],
+        &khepera(),
+        GOAL_RADIUS,
+        None,
+    );
+    assert!(expected.is_some());
+    assert_eq!(v["robots"][0]["margin_m"].as_f64(), expected);
+
+    // A map per line, then the counts, the solvable maps by margin class.
+    let out = Command::cargo_bin("sobot")
+        .unwrap()
+        .args(["oracle", "--seeds", "0..30", "--json", "--margin"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 31);
+    let (maps, summary) = lines.split_at(30);
+    let with_margin = maps.iter().filter(|v| v["margin_m"].is_f64()).count() as u64;
+    assert_eq!(with_margin, summary[0]["yes"].as_u64().unwrap());
+    let by_class: u64 = summary[0]["yes_by_margin_mm"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|c| c.as_u64().unwrap())
+        .sum();
+    assert_eq!(by_class, with_margin);
+    for v in maps.iter().filter(|v| v["solvable"] != "yes") {
+        assert!(v["margin_m"].is_null(), "{v}");
+    }
+}
+
 /// `run_batch` with the oracle over maps with known answers: open floor
 /// (solvable, the straight line less the goal radius), a closed box round
 /// the goal and a gap narrower than the body (both unsolvable).

@@ -113,10 +113,12 @@ mod broad_phase;
 mod cspace;
 mod escape;
 mod inflate;
+mod margin;
 mod search;
 mod solvability;
 mod stats;
 
+pub use margin::{margin, MARGIN_RESOLUTION_M, MAX_MARGIN_M};
 pub use stats::{path_ratio, spl, SplEpisode};
 
 use crate::hal::RobotDescription;

@@ -30,10 +30,20 @@ pub(crate) struct OracleArgs {
     /// The goal disc's radius (m): how close a brain declares arrival.
     #[arg(long, value_name = "M", default_value_t = 0.05)]
     pub(crate) goal_radius: f64,
+    /// Also find each solvable robot's margin: how much wider than its
+    /// circumscribed disc a disc may be and still reach the goal (m, to
+    /// 1 mm, at most 0.256). With --seeds, print each map's and count the
+    /// maps by margin.
+    #[arg(long)]
+    pub(crate) margin: bool,
 }
 
+/// The margin classes `--seeds --margin` counts the solvable maps in:
+/// each class's upper end (m), the last open.
+const MARGIN_CLASSES_M: [f64; 5] = [0.005, 0.01, 0.02, 0.05, f64::INFINITY];
+
 pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
-    use sobot::oracle::{evaluate, evaluate_each, Solvability};
+    use sobot::oracle::{evaluate, evaluate_each, margin, Solvability};
     let given = robot_option(args.robot.as_deref())?;
     let goal_radius_m = args.goal_radius;
     if !(goal_radius_m.is_finite() && goal_radius_m >= 0.0) {
@@ -44,6 +54,7 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
         let seeds = parse_seeds(args.seeds.as_deref().unwrap_or_default())?;
         let spec = RandomMapSpec::default();
         let (mut counts, mut slowest, mut total) = ([0u64; 3], 0.0f64, 0.0f64);
+        let mut by_margin = [0u64; MARGIN_CLASSES_M.len()];
         for seed in seeds.clone() {
             let map = random_map(seed, &spec, &robot);
             let started = std::time::Instant::now();
@@ -55,15 +66,39 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
                 Solvability::No => 1,
                 Solvability::Unknown => 2,
             }] += 1;
+            if args.margin {
+                let placement = &map.placements()[0];
+                let m = margin(
+                    &map.obstacles,
+                    placement,
+                    &robot,
+                    goal_radius_m,
+                    verdict.robots.first(),
+                );
+                if let Some(m) = m {
+                    by_margin[MARGIN_CLASSES_M
+                        .iter()
+                        .position(|&top| m < top)
+                        .unwrap_or(0)] += 1;
+                }
+                print_margin(map.display_name(), verdict.solvable, m, args.json);
+            }
         }
         let n = seeds.end - seeds.start;
         let share = |c: u64| 100.0 * c as f64 / n as f64;
         let mean_ms = 1e3 * total / n as f64;
         if args.json {
-            let v = serde_json::json!({
+            let mut v = serde_json::json!({
                 "maps": n, "yes": counts[0], "no": counts[1], "unknown": counts[2],
                 "mean_ms": mean_ms, "max_ms": 1e3 * slowest,
             });
+            if args.margin {
+                v["yes_by_margin_mm"] = margin_classes(&by_margin)
+                    .into_iter()
+                    .map(|(class, count)| (class, serde_json::json!(count)))
+                    .collect::<serde_json::Map<_, _>>()
+                    .into();
+            }
             println!("{v}");
         } else {
             println!(
@@ -77,6 +112,13 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
                 share(counts[2]),
                 1e3 * slowest
             );
+            if args.margin {
+                let classes: Vec<String> = margin_classes(&by_margin)
+                    .into_iter()
+                    .map(|(class, count)| format!("{class} mm {count}"))
+                    .collect();
+                println!("yes maps by margin: {}", classes.join(", "));
+            }
         }
         return Ok(());
     };
@@ -86,17 +128,33 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
         None => map.descriptions(map_path)?,
     };
     let verdict = evaluate_each(&map, &robots, goal_radius_m);
+    let placements = map.placements();
+    let margins: Vec<Option<f64>> = verdict
+        .robots
+        .iter()
+        .zip(placements.iter().zip(&robots))
+        .map(|(v, (placement, robot))| {
+            args.margin
+                .then(|| margin(&map.obstacles, placement, robot, goal_radius_m, Some(v)))
+                .flatten()
+        })
+        .collect();
     if args.json {
         let robots: Vec<_> = verdict
             .robots
             .iter()
-            .map(|r| {
-                serde_json::json!({
+            .zip(&margins)
+            .map(|(r, m)| {
+                let mut v = serde_json::json!({
                     "solvable": r.solvable.name(),
                     "shortest_path_m": r.shortest_path_m,
                     "shortest_path_lower_bound_m": r.shortest_path_lower_bound_m,
                     "path": r.path,
-                })
+                });
+                if args.margin {
+                    v["margin_m"] = serde_json::json!(m);
+                }
+                v
             })
             .collect();
         let v = serde_json::json!({
@@ -110,20 +168,63 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
     }
     let length =
         |m: Option<f64>| m.map_or_else(String::new, |m| format!(", shortest path {m:.3} m"));
+    let room = |m: Option<f64>| m.map_or_else(String::new, |m| format!(", margin {m:.3} m"));
+    let single = match margins.as_slice() {
+        [m] => *m,
+        _ => None,
+    };
     println!(
-        "{}: solvable {}{}",
+        "{}: solvable {}{}{}",
         map.display_name(),
         verdict.solvable,
-        length(verdict.shortest_path_m)
+        length(verdict.shortest_path_m),
+        room(single)
     );
     if verdict.robots.len() > 1 {
-        for (i, r) in verdict.robots.iter().enumerate() {
+        for (i, (r, m)) in verdict.robots.iter().zip(&margins).enumerate() {
             println!(
-                "  robot {i}: solvable {}{}",
+                "  robot {i}: solvable {}{}{}",
                 r.solvable,
-                length(r.shortest_path_m)
+                length(r.shortest_path_m),
+                room(*m)
             );
         }
     }
     Ok(())
+}
+
+/// One random map's margin, as a line: a sentence, or a JSON object.
+fn print_margin(
+    map: &str,
+    solvable: sobot::oracle::Solvability,
+    margin_m: Option<f64>,
+    json: bool,
+) {
+    if json {
+        let v = serde_json::json!({"map": map, "solvable": solvable.name(), "margin_m": margin_m});
+        println!("{v}");
+    } else {
+        match margin_m {
+            Some(m) => println!("{map}: solvable {solvable}, margin {m:.3} m"),
+            None => println!("{map}: solvable {solvable}"),
+        }
+    }
+}
+
+/// The margin classes' names (mm, e.g. `5-10`, `50+`) with their counts.
+fn margin_classes(counts: &[u64]) -> Vec<(String, u64)> {
+    let mut low = 0.0;
+    MARGIN_CLASSES_M
+        .iter()
+        .zip(counts)
+        .map(|(&top, &count)| {
+            let name = if top.is_finite() {
+                format!("{:.0}-{:.0}", 1e3 * low, 1e3 * top)
+            } else {
+                format!("{:.0}+", 1e3 * low)
+            };
+            low = top;
+            (name, count)
+        })
+        .collect()
 }
