@@ -83,6 +83,15 @@
 //! reported length is then still an upper bound). On the 500 random maps
 //! of seeds 0..500 every Yes closed it (the widest bracket, 0.16%).
 
+//! # How tight a map is
+//!
+//! [`margin`] says how much room a solvable map leaves a robot: how much
+//! wider than its circumscribed disc a disc could be and still surely
+//! reach the goal (the same verdict of Yes for the body grown about its
+//! centre), to [`MARGIN_RESOLUTION_M`]. It sorts a batch's failures into
+//! those on maps that leave room and those on maps that leave a
+//! millimetre or two (`sobot oracle --margin`).
+//!
 //! # Multi-robot maps
 //!
 //! Every robot is evaluated alone, as if the others were not there (they
