@@ -714,6 +714,52 @@ fn the_cli_prints_the_verdict_of_a_map_and_counts_random_ones() {
 }
 
 #[test]
+fn run_with_the_oracle_prints_the_verdict_and_draws_the_shortest_path() {
+    use assert_cmd::Command;
+    let maze = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/maze.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let (with, without) = (dir.path().join("with"), dir.path().join("without"));
+    let run = |out: &std::path::Path, extra: &[&str]| {
+        let mut args = vec!["run", "--map", maze, "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        Command::cargo_bin("sobot")
+            .unwrap()
+            .args(&args)
+            .output()
+            .unwrap()
+    };
+    let out = run(&with, &["--oracle", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let m = Map::load(maze).unwrap();
+    let expected = evaluate(&m, &khepera(), GOAL_RADIUS);
+    assert_eq!(v["oracle"]["solvable"], expected.solvable.name());
+    assert_eq!(
+        v["oracle"]["shortest_path_m"].as_f64(),
+        expected.shortest_path_m
+    );
+    assert_eq!(v["outcome"], "goal");
+    let ratio = v["oracle"]["path_ratio"].as_f64().unwrap();
+    let driven = v["path_length_m"].as_f64().unwrap();
+    assert!((ratio - driven / expected.shortest_path_m.unwrap()).abs() < 1e-9);
+    let text = run(&without, &[]);
+    assert!(text.status.success());
+    assert!(!String::from_utf8_lossy(&text.stdout).contains("oracle"));
+    let plot = |dir: &std::path::Path| std::fs::read(dir.join("plot.png")).unwrap();
+    assert_ne!(plot(&with), plot(&without), "the shortest path is drawn");
+    let sentence = run(&with, &["--oracle"]);
+    let line = String::from_utf8(sentence.stdout).unwrap();
+    assert!(
+        line.contains("\noracle: solvable yes, shortest path "),
+        "{line}"
+    );
+}
+
+#[test]
 fn the_cli_gives_margins_of_a_map_and_of_random_ones_by_class() {
     use assert_cmd::Command;
     let maze = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/maze.toml");

@@ -45,6 +45,11 @@ pub(crate) struct RunArgs {
     /// The plot's format: png, or svg (plot.svg: vector shapes, text as text).
     #[arg(long, value_name = "png|svg", default_value_t = ImageFormat::Png)]
     pub(crate) format: ImageFormat,
+    /// Also judge the map with the evaluation oracle (as `batch --oracle`):
+    /// print whether each goal is reachable, the shortest path and the
+    /// path ratio, and draw the shortest path in the plot.
+    #[arg(long)]
+    pub(crate) oracle: bool,
     #[command(flatten)]
     pub(crate) brain: BrainArgs,
     #[command(flatten)]
@@ -114,15 +119,23 @@ pub(crate) fn run(args: &RunArgs) -> Result<()> {
     prepare_output_dir(&args.out)?;
 
     let result = simulation.run(true);
+    let verdict = args
+        .oracle
+        .then(|| sobot::oracle::evaluate_each(&map, &descriptions, brain.goal_radius_m()));
+    let shortest: Vec<Vec<[f64; 2]>> = verdict
+        .iter()
+        .flat_map(|v| v.robots.iter().map(|r| r.path.clone()))
+        .collect();
 
     let mut csv = Vec::new();
     sim::write_trajectory_csv_with(&result.samples, columns, &mut csv)?;
-    let png = sobot::plot::render_robots_image(
+    let png = sobot::plot::render_robots_image_with_shortest(
         &map,
         &descriptions,
         &result,
         args.snapshot_at,
         args.format,
+        &shortest,
     )
     .context("drawing the plot")?;
     let csv_path = args.out.join("trajectory.csv");
@@ -140,8 +153,20 @@ pub(crate) fn run(args: &RunArgs) -> Result<()> {
     }
 
     let s = result.summary();
+    let oracle = verdict.as_ref().map(|v| {
+        let cells = sobot::batch::OracleCells::new(v, s.outcome, s.path_length_m);
+        (v, cells)
+    });
     if args.json {
-        println!("{}", serde_json::to_string(&s)?);
+        let mut v = serde_json::to_value(&s)?;
+        if let Some((verdict, cells)) = &oracle {
+            v["oracle"] = serde_json::json!({
+                "solvable": verdict.solvable.name(),
+                "shortest_path_m": cells.shortest_path_m,
+                "path_ratio": cells.path_ratio,
+            });
+        }
+        println!("{}", serde_json::to_string(&v)?);
     } else {
         let why = |fault: Option<&str>| fault.map(|f| format!(": {f}")).unwrap_or_default();
         println!(
@@ -163,6 +188,16 @@ pub(crate) fn run(args: &RunArgs) -> Result<()> {
                 r.path_length_m,
                 why(r.fault.as_deref().or(r.reason.as_deref()))
             );
+        }
+        if let Some((verdict, cells)) = &oracle {
+            let mut line = format!("oracle: solvable {}", verdict.solvable);
+            if let Some(m) = cells.shortest_path_m {
+                line += &format!(", shortest path {m:.3} m");
+            }
+            if let Some(r) = cells.path_ratio {
+                line += &format!(", path ratio {r:.3}");
+            }
+            println!("{line}");
         }
         match &args.gif {
             Some(gif) => eprintln!(

@@ -32,6 +32,7 @@ impl Plot<'_> {
                 with_alpha(GOAL, 255),
             );
         }
+        self.draw_shortest(c, proj);
         self.draw_paths(c, proj);
         for (i, track) in self.tracks.iter().enumerate() {
             if let Some(start) = track.start {
@@ -64,6 +65,17 @@ impl Plot<'_> {
             [255, 255, 255, 220],
             3.0,
         );
+    }
+
+    /// The oracle's shortest paths, dashed (under the paths driven).
+    fn draw_shortest(&self, c: &mut Canvas, proj: &Proj) {
+        let dashed = stroke(SHORTEST_WIDTH, Some(SHORTEST_DASH));
+        for path in &self.shortest {
+            let px: Vec<(f32, f32)> = path.iter().map(|&p| proj.px(p)).collect();
+            if let Some(line) = poly_path(&px, false) {
+                c.stroke(&line, SHORTEST, &dashed, true);
+            }
+        }
     }
 
     pub(super) fn draw_paths(&self, c: &mut Canvas, proj: &Proj) {

@@ -15,7 +15,11 @@ impl Plot<'_> {
     pub(super) fn draw_legend(&self, c: &mut Canvas) {
         let (_, t, r, _) = self.area();
         let (x, y) = (r + GAP as f32, t);
-        let h = legend_height(self.result, self.snapshot.as_ref());
+        let h = legend_height(
+            self.result,
+            self.snapshot.as_ref(),
+            !self.shortest.is_empty(),
+        );
         let w = PANEL_W as f32;
         c.rect(x, y, w, h, rgb(250, 250, 250), false);
         for (x0, y0, x1, y1) in [
@@ -64,6 +68,16 @@ impl Plot<'_> {
             if drives.is_empty() { faint } else { INK },
         );
         cy += ROW;
+        if !self.shortest.is_empty() {
+            line(
+                c,
+                cy,
+                SHORTEST,
+                &stroke(SHORTEST_WIDTH, Some(SHORTEST_DASH)),
+            );
+            label(c, cy, "shortest path (oracle)", INK);
+            cy += ROW;
+        }
         self.legend_robot(c, icon_x + 18.0, cy, None);
         label(c, cy, "start", INK);
         cy += ROW;

@@ -23,6 +23,10 @@ const ESTIMATE: Rgba = [20, 20, 20, 210];
 const ESTIMATE_DASH: [f32; 2] = [3.0, 5.0];
 const ESTIMATE_WIDTH: f32 = 1.1;
 const PATH_WIDTH: f32 = 3.0;
+/// The oracle's shortest path, when the plot is given one.
+const SHORTEST: Rgba = [20, 70, 170, 230];
+const SHORTEST_DASH: [f32; 2] = [9.0, 5.0];
+const SHORTEST_WIDTH: f32 = 2.0;
 /// The robot where the snapshot caught it, when that is not its end.
 const SNAPSHOT_FILL: Rgba = [255, 255, 255, 170];
 
@@ -141,10 +145,31 @@ pub fn render_robots_image(
     snapshot: Option<f64>,
     format: ImageFormat,
 ) -> Result<Vec<u8>, PlotError> {
+    render_robots_image_with_shortest(map, robots, result, snapshot, format, &[])
+}
+
+/// [`render_robots_image`] with each robot's shortest path to its goal as
+/// the evaluation oracle found it (world frame, m, the corners of a
+/// polyline; `sobot::oracle::RobotVerdict::path`), drawn dashed under the
+/// paths driven, with a legend row `shortest path (oracle)`. An empty
+/// slice (or only empty paths) draws the plot [`render_robots_image`]
+/// draws, byte for byte. The paths are drawn, never framed: the view is
+/// the one the run alone gives.
+///
+/// # Errors
+/// As [`render_robots_image`].
+pub fn render_robots_image_with_shortest(
+    map: &Map,
+    robots: &[RobotDescription],
+    result: &RunResult,
+    snapshot: Option<f64>,
+    format: ImageFormat,
+    shortest: &[Vec<[f64; 2]>],
+) -> Result<Vec<u8>, PlotError> {
     if let Some(t) = snapshot {
         check_snapshot_time(t)?;
     }
-    let plot = Plot::new(map, robots, result, snapshot)?;
+    let plot = Plot::new(map, robots, result, snapshot, shortest)?;
     Ok(plot.draw(format)?.encode()?)
 }
 
@@ -211,6 +236,8 @@ struct Plot<'a> {
     snapshot: Option<Snapshot<'a>>,
     /// The zoomed view of the snapshot, below the legend.
     inset: Option<Proj>,
+    /// The oracle's shortest paths, when given (none empty).
+    shortest: Vec<&'a [[f64; 2]]>,
 }
 
 impl<'a> Plot<'a> {
@@ -219,8 +246,14 @@ impl<'a> Plot<'a> {
         robots: &'a [RobotDescription],
         result: &'a RunResult,
         snapshot: Option<f64>,
+        shortest: &'a [Vec<[f64; 2]>],
     ) -> Result<Plot<'a>, PlotError> {
         let robots = Robots::new(robots)?;
+        let shortest: Vec<&[[f64; 2]]> = shortest
+            .iter()
+            .filter(|p| !p.is_empty())
+            .map(|p| p.as_slice())
+            .collect();
         let goal_radius_m = GOAL_RADIUS_M;
         // The first robot's body sizes the labels, arrows and legend icon.
         let body = robots.body(0).clone();
@@ -252,7 +285,7 @@ impl<'a> Plot<'a> {
             ((width - 2 * EDGE) as f32 / (CELL_PX * TEXT as f32)) as usize,
         );
         let top = EDGE + title.len() as u32 * TITLE_LINE;
-        let legend_h = legend_height(result, snapshot.as_ref());
+        let legend_h = legend_height(result, snapshot.as_ref(), !shortest.is_empty());
         let mut height = (top + view.h_px + MARGIN_BOTTOM).max(top + legend_h as u32 + EDGE);
         let inset_top = top + legend_h as u32 + GAP;
         let inset_left = MARGIN_LEFT + view.w_px + GAP;
@@ -288,6 +321,7 @@ impl<'a> Plot<'a> {
             tracks,
             snapshot,
             inset,
+            shortest,
         })
     }
 
@@ -385,13 +419,13 @@ fn inset_view(snap: &Snapshot, reach: f64) -> Option<View> {
 /// The legend's height (px): a row per state, five for the path, the
 /// robot, the goal and the obstacles, the snapshot's heading, two for the
 /// rays, one per annotation label, and the scale bar.
-fn legend_height(result: &RunResult, snapshot: Option<&Snapshot>) -> f32 {
+fn legend_height(result: &RunResult, snapshot: Option<&Snapshot>, shortest: bool) -> f32 {
     let annotations = snapshot.map_or(0, |s| {
         legend_entries(s.samples.iter().flat_map(|(s, _)| &s.annotations))
             .len()
             .min(LEGEND_ANNOTATIONS)
     });
-    let rows = states_of(result).len() + 5 + 1 + 2 + annotations;
+    let rows = states_of(result).len() + 5 + 1 + 2 + annotations + shortest as usize;
     12.0 + rows as f32 * ROW + 26.0 + 12.0
 }
 

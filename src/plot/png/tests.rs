@@ -33,7 +33,7 @@ fn a_run_renders_as_a_png_with_its_path() {
     let png = render_run_png(&map, &robot, &result).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let img = decode(&png);
-    let plot = Plot::new(&map, std::slice::from_ref(&robot), &result, None).unwrap();
+    let plot = Plot::new(&map, std::slice::from_ref(&robot), &result, None, &[]).unwrap();
     assert_eq!((img.width(), img.height()), (plot.width, plot.height));
     assert!(img.width().max(img.height()) >= 1000 && img.width().max(img.height()) <= 1300);
     let states: Vec<&str> = result.samples.iter().map(|s| s.state).collect();
@@ -293,7 +293,7 @@ pub(crate) fn count_near(
 fn every_robot_is_drawn_at_its_start_and_its_goal() {
     let (map, robot, result) = two_robots();
     assert_eq!(goals_of(&map, &result), vec![map.goal, [1.5, 1.6]]);
-    let plot = Plot::new(&map, std::slice::from_ref(&robot), &result, None).unwrap();
+    let plot = Plot::new(&map, std::slice::from_ref(&robot), &result, None, &[]).unwrap();
     assert_eq!(plot.tracks.len(), 2);
     let img = decode(&render_run_png(&map, &robot, &result).unwrap());
     let body_px = (plot.body.radius_m * plot.proj.ppm()) as f32;
@@ -312,4 +312,46 @@ fn every_robot_is_drawn_at_its_start_and_its_goal() {
         });
         assert!(blue > 0, "no path by {start:?}");
     }
+}
+
+#[test]
+fn the_oracles_shortest_path_is_drawn_when_given_and_changes_nothing_when_not() {
+    let (map, robot, result) = maze_run();
+    let robots = std::slice::from_ref(&robot);
+    let plain = render_robots_image(&map, robots, &result, None, ImageFormat::Png).unwrap();
+    let none = render_robots_image_with_shortest(
+        &map,
+        robots,
+        &result,
+        None,
+        ImageFormat::Png,
+        &[Vec::new()],
+    )
+    .unwrap();
+    assert_eq!(plain, none, "no path: the plot as it was, byte for byte");
+    // A made-up path the run never drove: across the lower left of the view.
+    let plot = Plot::new(&map, robots, &result, None, &[]).unwrap();
+    let w = plot.proj.view.world;
+    let (a, b) = (
+        [w.x0 + 0.1 * (w.x1 - w.x0), w.y0 + 0.05 * (w.y1 - w.y0)],
+        [w.x0 + 0.5 * (w.x1 - w.x0), w.y0 + 0.05 * (w.y1 - w.y0)],
+    );
+    let path = vec![vec![a, b]];
+    let img = decode(
+        &render_robots_image_with_shortest(&map, robots, &result, None, ImageFormat::Png, &path)
+            .unwrap(),
+    );
+    let blue = |p: [u8; 3]| p[2] > 120 && p[0] < 90 && p[1] < 120;
+    let mid = plot.px([0.5 * (a[0] + b[0]), a[1]]);
+    assert!(
+        count_near(&img, mid, 12.0, blue) > 5,
+        "the dashed path near its middle"
+    );
+    assert!(count_near(&decode(&plain), mid, 12.0, blue) == 0);
+    // Its legend row makes the legend a row taller.
+    let with = Plot::new(&map, robots, &result, None, &path).unwrap();
+    assert!(
+        legend_height(&result, with.snapshot.as_ref(), true)
+            > legend_height(&result, with.snapshot.as_ref(), false)
+    );
 }
