@@ -158,15 +158,27 @@ pub(crate) fn run(args: &RunArgs) -> Result<()> {
         (v, cells)
     });
     if args.json {
-        let mut v = serde_json::to_value(&s)?;
-        if let Some((verdict, cells)) = &oracle {
-            v["oracle"] = serde_json::json!({
-                "solvable": verdict.solvable.name(),
-                "shortest_path_m": cells.shortest_path_m,
-                "path_ratio": cells.path_ratio,
-            });
+        match &oracle {
+            // The summary's own field order, then the oracle's object.
+            Some((verdict, cells)) => {
+                #[derive(serde::Serialize)]
+                struct Judged<'a, S> {
+                    #[serde(flatten)]
+                    summary: &'a S,
+                    oracle: serde_json::Value,
+                }
+                let judged = Judged {
+                    summary: &s,
+                    oracle: serde_json::json!({
+                        "solvable": verdict.solvable.name(),
+                        "shortest_path_m": cells.shortest_path_m,
+                        "path_ratio": cells.path_ratio,
+                    }),
+                };
+                println!("{}", serde_json::to_string(&judged)?);
+            }
+            None => println!("{}", serde_json::to_string(&s)?),
         }
-        println!("{}", serde_json::to_string(&v)?);
     } else {
         let why = |fault: Option<&str>| fault.map(|f| format!(": {f}")).unwrap_or_default();
         println!(
