@@ -42,6 +42,16 @@ fn rect(center: [f64; 2], size: [f64; 2]) -> Obstacle {
     }
 }
 
+/// The JSON a successful `sobot` command printed (its errors shown if it failed).
+fn json_of(out: &std::process::Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 fn only(verdict: &OracleVerdict) -> &RobotVerdict {
     assert_eq!(verdict.robots.len(), 1);
     &verdict.robots[0]
@@ -668,12 +678,7 @@ fn the_cli_prints_the_verdict_of_a_map_and_counts_random_ones() {
         .args(["oracle", "--map", maze, "--json"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_of(&out);
     let m = Map::load(maze).unwrap();
     let expected = evaluate(&m, &khepera(), GOAL_RADIUS);
     assert_eq!(v["solvable"], expected.solvable.name());
@@ -728,13 +733,7 @@ fn run_with_the_oracle_prints_the_verdict_and_draws_the_shortest_path() {
             .output()
             .unwrap()
     };
-    let out = run(&with, &["--oracle", "--json"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_of(&run(&with, &["--oracle", "--json"]));
     let m = Map::load(maze).unwrap();
     let expected = evaluate(&m, &khepera(), GOAL_RADIUS);
     assert_eq!(v["oracle"]["solvable"], expected.solvable.name());
@@ -768,8 +767,7 @@ fn the_cli_gives_margins_of_a_map_and_of_random_ones_by_class() {
         .args(["oracle", "--map", maze, "--json", "--margin"])
         .output()
         .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_of(&out);
     let m = Map::load(maze).unwrap();
     let expected = sobot::oracle::margin(
         &m.obstacles,
