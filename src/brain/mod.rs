@@ -249,6 +249,34 @@ pub trait Brain: Send {
     }
 }
 
+/// A boxed brain is a brain, so that a guard can wrap what a
+/// [`BrainConfig`] builds.
+impl<B: Brain + ?Sized> Brain for Box<B> {
+    fn step(&mut self, robot: &mut BrainRobot<'_>, dt_s: f64) -> Result<StepReport, BrainError> {
+        (**self).step(robot, dt_s)
+    }
+
+    fn state(&self) -> &'static str {
+        (**self).state()
+    }
+
+    fn states(&self) -> &'static [StateInfo] {
+        (**self).states()
+    }
+
+    fn estimated_pose(&self) -> Option<Pose> {
+        (**self).estimated_pose()
+    }
+
+    fn unreachable_reason(&self) -> Option<&str> {
+        (**self).unreachable_reason()
+    }
+
+    fn annotations(&self, out: &mut Vec<Annotation>) {
+        (**self).annotations(out)
+    }
+}
+
 /// The colour of state `name` among `states`; grey for a name not listed.
 pub fn state_color(states: &[StateInfo], name: &str) -> [u8; 3] {
     states

@@ -53,7 +53,7 @@
 //! plots and GIFs (its map, plan and waypoint) is in `brain/annotations.rs`.
 //!
 //! The brain the [`Navigator`] kind builds is a [`NavigatorBrain`] inside a
-//! [`Guarded`] layer (`src/brain/guard.rs`), which
+//! [`Guarded`] layer (`src/brain/guard/`), which
 //! scales each wheel command so that no sensor reading says the body
 //! would come nearer than the stop distance along the commanded motion,
 //! inside a [`FaultMonitored`] layer (`src/brain/fault_monitor/`,

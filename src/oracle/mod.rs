@@ -85,7 +85,7 @@
 
 //! # How tight a map is
 //!
-//! [`margin`] says how much room a solvable map leaves a robot: how much
+//! [`margin()`] says how much room a solvable map leaves a robot: how much
 //! wider than its circumscribed disc a disc could be and still surely
 //! reach the goal (the same verdict of Yes for the body grown about its
 //! centre), to [`MARGIN_RESOLUTION_M`]. It sorts a batch's failures into
