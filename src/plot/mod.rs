@@ -44,7 +44,7 @@ mod view;
 
 pub use crate::draw::{ImageFormat, UnknownFormat};
 pub use batch::{render_batch_plots, render_batch_run_png};
-pub use gif::{render_robots_gif, render_run_gif, GifOptions};
+pub use gif::{render_robots_gif, render_robots_gif_with_shortest, render_run_gif, GifOptions};
 pub use png::{
     check_snapshot_time, render_robots_image, render_robots_image_with_shortest, render_run_image,
     render_run_png, render_run_png_at,

@@ -47,7 +47,7 @@ pub(crate) struct RunArgs {
     pub(crate) format: ImageFormat,
     /// Also judge the map with the evaluation oracle (as `batch --oracle`):
     /// print whether each goal is reachable, the shortest path and the
-    /// path ratio, and draw the shortest path in the plot.
+    /// path ratio, and draw the shortest path in the plot and the GIF.
     #[arg(long)]
     pub(crate) oracle: bool,
     #[command(flatten)]
@@ -147,8 +147,14 @@ pub(crate) fn run(args: &RunArgs) -> Result<()> {
             speed: args.speed,
             ..sobot::plot::GifOptions::default()
         };
-        let gif = sobot::plot::render_robots_gif(&map, &descriptions, &result, &options)
-            .context("drawing the animation")?;
+        let gif = sobot::plot::render_robots_gif_with_shortest(
+            &map,
+            &descriptions,
+            &result,
+            &options,
+            &shortest,
+        )
+        .context("drawing the animation")?;
         write(gif_path, &gif)?;
     }
 

@@ -2,7 +2,7 @@
 
 use super::super::scene::{RAY_HIT, RAY_MISS};
 use super::super::view::scale_bar;
-use super::movie::{Swatch, ARROW, CAPTION_ROBOTS, CAPTION_TEXT, LEGEND_TEXT, PAD};
+use super::movie::{Swatch, ARROW, CAPTION_ROBOTS, CAPTION_TEXT, LEGEND_TEXT, PAD, SHORTEST};
 use crate::brain::StateInfo;
 use crate::draw::canvas::{rgb, text_width};
 use crate::sim::Outcome;
@@ -37,8 +37,8 @@ pub(super) fn caption_lines(robots: usize, width: u32, item_px: u32) -> u32 {
 }
 
 /// The legend's items: the states that drive (not the final ones), the
-/// rays and the heading.
-pub(super) fn legend_items(states: &[StateInfo]) -> Vec<(Swatch, &'static str)> {
+/// rays and the heading, and the oracle's shortest path when it is drawn.
+pub(super) fn legend_items(states: &[StateInfo], shortest: bool) -> Vec<(Swatch, &'static str)> {
     let mut items: Vec<(Swatch, &'static str)> = states
         .iter()
         .filter(|s| !matches!(s.name, "AT_GOAL" | "UNREACHABLE"))
@@ -54,15 +54,18 @@ pub(super) fn legend_items(states: &[StateInfo]) -> Vec<(Swatch, &'static str)> 
         (Swatch::Line(RAY_MISS, 1.0), "IR none"),
         (Swatch::Arrow(ARROW), "heading"),
     ]);
+    if shortest {
+        items.push((Swatch::Dashed(SHORTEST, 1.5), "shortest path"));
+    }
     items
 }
 
 /// How many lines the legend takes in an image `width` px wide.
-pub(super) fn legend_lines(states: &[StateInfo], width: u32, ppm: f64) -> u32 {
+pub(super) fn legend_lines(states: &[StateInfo], shortest: bool, width: u32, ppm: f64) -> u32 {
     let right = width as f32 - PAD as f32;
     let mut x = PAD as f32;
     let mut lines = 1;
-    let mut widths: Vec<f32> = legend_items(states)
+    let mut widths: Vec<f32> = legend_items(states, shortest)
         .iter()
         .map(|(_, w)| 22.0 + text_width(w, LEGEND_TEXT) + 12.0)
         .collect();

@@ -124,7 +124,25 @@ pub fn render_robots_gif(
     result: &RunResult,
     options: &GifOptions,
 ) -> Result<Vec<u8>, PlotError> {
+    render_robots_gif_with_shortest(map, robots, result, options, &[])
+}
+
+/// [`render_robots_gif`] with each robot's shortest path to its goal as
+/// the evaluation oracle found it (world frame, m, a polyline's corners),
+/// drawn dashed under the robots, with a legend item `shortest path`. An
+/// empty slice (or only empty paths) gives the GIF [`render_robots_gif`]
+/// gives, byte for byte.
+///
+/// # Errors
+/// As [`render_robots_gif`].
+pub fn render_robots_gif_with_shortest(
+    map: &Map,
+    robots: &[RobotDescription],
+    result: &RunResult,
+    options: &GifOptions,
+    shortest: &[Vec<[f64; 2]>],
+) -> Result<Vec<u8>, PlotError> {
     options.check()?;
-    let movie = Movie::new(map, robots, result, options)?;
+    let movie = Movie::new(map, robots, result, options, shortest)?;
     movie.encode()
 }

@@ -74,8 +74,15 @@ pub(super) fn goal_tint() -> Rgba {
 /// One legend item: a swatch and a word.
 pub(super) enum Swatch {
     Line(Rgba, f32),
+    Dashed(Rgba, f32),
     Arrow(Rgba),
 }
+
+/// The oracle's shortest path, when the movie is given one: the plot's
+/// colour, without its translucency (the palette has no blends of it).
+pub(super) const SHORTEST: Rgba = rgb(20, 70, 170);
+const SHORTEST_DASH: [f32; 2] = [6.0, 4.0];
+const SHORTEST_WIDTH: f32 = 1.5;
 
 /// Everything decided before the frames: layout, layers, schedule.
 pub(super) struct Movie<'a> {
@@ -98,6 +105,8 @@ pub(super) struct Movie<'a> {
     pub(super) dt_s: f64,
     pub(super) name: String,
     pub(super) map: &'a Map,
+    /// The oracle's shortest paths, when given (none empty).
+    pub(super) shortest: Vec<&'a [[f64; 2]]>,
 }
 
 impl<'a> Movie<'a> {
@@ -106,8 +115,14 @@ impl<'a> Movie<'a> {
         robots: &'a [RobotDescription],
         result: &'a RunResult,
         options: &'a GifOptions,
+        shortest: &'a [Vec<[f64; 2]>],
     ) -> Result<Movie<'a>, PlotError> {
         let descriptions = Robots::new(robots)?;
+        let shortest: Vec<&[[f64; 2]]> = shortest
+            .iter()
+            .filter(|p| !p.is_empty())
+            .map(|p| p.as_slice())
+            .collect();
         let goal_radius_m = GOAL_RADIUS_M;
         // The first robot's body sizes the arrows and the legend.
         let body = descriptions.body(0).clone();
@@ -132,6 +147,7 @@ impl<'a> Movie<'a> {
         // the view on the room the caption leaves: from the widest guess
         // down until they agree.
         let item_px = caption_item_px(&states);
+        let with_shortest = !shortest.is_empty();
         let mut lines = caption_lines(robots, max_side, item_px);
         let (view, width, height, caption_h) = loop {
             let caption_h = lines * CAPTION_LINE + PAD;
@@ -140,7 +156,8 @@ impl<'a> Movie<'a> {
                 let view = View::frame_sized(&core, &context, long.max(50) as f64)
                     .ok_or(PlotError::Extent)?;
                 let width = view.w_px.max(max_side.min(420));
-                let legend_h = legend_lines(&states, width, view.ppm) * LEGEND_LINE + PAD;
+                let legend_h =
+                    legend_lines(&states, with_shortest, width, view.ppm) * LEGEND_LINE + PAD;
                 let height = caption_h + view.h_px + legend_h;
                 if height <= max_side || long <= 50 {
                     break (view, width, height);
@@ -177,6 +194,7 @@ impl<'a> Movie<'a> {
             dt_s: step_period(result),
             name: ascii(&name),
             map,
+            shortest,
         })
     }
 
@@ -204,6 +222,13 @@ impl<'a> Movie<'a> {
         for &g in &self.goals {
             draw_goal_marker(&mut c, &self.proj, g, self.goal_radius_m, goal_tint(), line);
         }
+        let dashed = stroke(SHORTEST_WIDTH, Some(SHORTEST_DASH));
+        for path in &self.shortest {
+            let px: Vec<(f32, f32)> = path.iter().map(|&p| self.proj.px(p)).collect();
+            if let Some(line) = poly_path(&px, false) {
+                c.stroke(&line, SHORTEST, &dashed, false);
+            }
+        }
         for (i, start) in self.starts.iter().enumerate() {
             let Some(start) = start else { continue };
             let style = BodyStyle {
@@ -229,7 +254,7 @@ impl<'a> Movie<'a> {
     /// The legend strip below the plot: the state colours, the rays, the
     /// heading arrow and a scale bar, flowed into lines.
     pub(super) fn draw_legend(&self, c: &mut Canvas, top: f32) {
-        let items = legend_items(&self.states);
+        let items = legend_items(&self.states, !self.shortest.is_empty());
         let mut x = PAD as f32;
         let mut y = top + 0.5 * LEGEND_LINE as f32;
         let right = self.width as f32 - PAD as f32;
@@ -244,6 +269,11 @@ impl<'a> Movie<'a> {
                 Swatch::Line(color, width) => {
                     if let Some(p) = poly_path(&[(x + 1.0, y), (x + 17.0, y)], false) {
                         c.stroke(&p, color, &stroke(width, None), false);
+                    }
+                }
+                Swatch::Dashed(color, width) => {
+                    if let Some(p) = poly_path(&[(x + 1.0, y), (x + 17.0, y)], false) {
+                        c.stroke(&p, color, &stroke(width, Some(SHORTEST_DASH)), false);
                     }
                 }
                 Swatch::Arrow(color) => {
@@ -430,7 +460,11 @@ impl<'a> Movie<'a> {
             .max()
             .unwrap_or(0);
         let schedule = schedule(last, self.dt_s, self.options);
-        let palette = Palette::new(&self.states, &self.annotation_colors());
+        let mut extra = self.annotation_colors();
+        if !self.shortest.is_empty() {
+            extra.push([SHORTEST[0], SHORTEST[1], SHORTEST[2]]);
+        }
+        let palette = Palette::new(&self.states, &extra);
         let mut layer = self.background()?;
         let (l, t, r, b) = self.proj.area();
         layer.set_clip_rect(l, t, r - l, b - t);

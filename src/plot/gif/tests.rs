@@ -18,7 +18,7 @@ fn every_robot_moves_in_the_animation() {
         max_frames: 30,
         ..GifOptions::default()
     };
-    let movie = Movie::new(&map, std::slice::from_ref(&robot), &result, &options).unwrap();
+    let movie = Movie::new(&map, std::slice::from_ref(&robot), &result, &options, &[]).unwrap();
     let gif = render_run_gif(&map, &robot, &result, &options).unwrap();
     let frames: Vec<image::RgbaImage> =
         image::codecs::gif::GifDecoder::new(std::io::Cursor::new(&gif))
@@ -72,7 +72,7 @@ fn a_crowd_is_counted_in_the_caption() {
     };
     let bytes = render_run_gif(&map, &robot, &result, &gif).unwrap();
     assert_eq!(&bytes[..6], b"GIF89a");
-    let movie = Movie::new(&map, std::slice::from_ref(&robot), &result, &gif).unwrap();
+    let movie = Movie::new(&map, std::slice::from_ref(&robot), &result, &gif, &[]).unwrap();
     assert!(movie.width.max(movie.height) <= 300);
     assert_eq!(
         caption_lines(6, movie.width, caption_item_px(&movie.states)),
@@ -195,4 +195,49 @@ fn the_palette_is_small_and_keeps_its_own_colours() {
     let mut out = [0u8; 4];
     p.quantize(&[1, 2, 3, 255], &mut out);
     assert!(p.colors.contains(&out));
+}
+
+#[test]
+fn the_oracles_shortest_path_is_in_the_animation_when_given_and_changes_nothing_when_not() {
+    use image::AnimationDecoder;
+    let (map, robot, result) = crate::plot::png::tests::two_robots();
+    let options = GifOptions {
+        max_frames: 10,
+        ..GifOptions::default()
+    };
+    let robots = std::slice::from_ref(&robot);
+    let plain = render_robots_gif(&map, robots, &result, &options).unwrap();
+    let none =
+        render_robots_gif_with_shortest(&map, robots, &result, &options, &[Vec::new()]).unwrap();
+    assert_eq!(
+        plain, none,
+        "no path: the animation as it was, byte for byte"
+    );
+    // A made-up path across the lower part of the view, away from the robots.
+    let movie = Movie::new(&map, robots, &result, &options, &[]).unwrap();
+    let w = movie.proj.view.world;
+    let y = w.y0 + 0.08 * (w.y1 - w.y0);
+    let path = vec![vec![
+        [w.x0 + 0.1 * (w.x1 - w.x0), y],
+        [w.x0 + 0.6 * (w.x1 - w.x0), y],
+    ]];
+    let gif = render_robots_gif_with_shortest(&map, robots, &result, &options, &path).unwrap();
+    let last = |gif: &[u8]| -> image::RgbaImage {
+        image::codecs::gif::GifDecoder::new(std::io::Cursor::new(gif))
+            .unwrap()
+            .into_frames()
+            .map(|f| f.unwrap().into_buffer())
+            .last()
+            .unwrap()
+    };
+    // (Its legend item may take a line more, and the view less room.)
+    let drawn = Movie::new(&map, robots, &result, &options, &path).unwrap();
+    let at = drawn.proj.px([w.x0 + 0.35 * (w.x1 - w.x0), y]);
+    let blue = |p: [u8; 3]| p == [SHORTEST[0], SHORTEST[1], SHORTEST[2]];
+    let near = |img: &image::RgbaImage| crate::plot::png::tests::count_near(img, at, 10.0, blue);
+    assert!(near(&last(&gif)) > 3, "the dashed path in the last frame");
+    assert_eq!(near(&last(&plain)), 0);
+    assert!(
+        legend_items(&movie.states, true).len() == legend_items(&movie.states, false).len() + 1
+    );
 }
