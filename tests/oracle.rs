@@ -759,6 +759,54 @@ fn run_with_the_oracle_prints_the_verdict_and_draws_the_shortest_path() {
 }
 
 #[test]
+fn the_cli_counts_a_batchs_outcomes_by_margin() {
+    use assert_cmd::Command;
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("results.csv");
+    let batch = Command::cargo_bin("sobot")
+        .unwrap()
+        .args(["batch", "--seeds", "0..20", "--oracle", "--out"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(batch.status.success());
+    let rows = sobot::batch::read_results(&csv).unwrap().rows;
+    let goals_on_yes = rows
+        .iter()
+        .filter(|r| r.outcome == Outcome::Goal)
+        .filter(|r| r.oracle.as_ref().unwrap().solvable == Solvability::Yes)
+        .count() as u64;
+    let v = json_of(
+        &Command::cargo_bin("sobot")
+            .unwrap()
+            .args(["oracle", "--seeds", "0..20", "--json", "--results"])
+            .arg(&csv)
+            .output()
+            .unwrap(),
+    );
+    let classes = v["results_by_margin_mm"].as_object().unwrap();
+    let sum = |key: &str| -> u64 { classes.values().map(|c| c[key].as_u64().unwrap()).sum() };
+    assert_eq!(sum("maps"), v["yes"].as_u64().unwrap());
+    assert_eq!(sum("goal"), goals_on_yes);
+    assert_eq!(v["yes_not_in_results"], 0);
+
+    let missing = Command::cargo_bin("sobot")
+        .unwrap()
+        .args([
+            "oracle",
+            "--seeds",
+            "0..5",
+            "--results",
+            "no-such-results.csv",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(missing.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("no-such-results.csv"));
+}
+
+#[test]
 fn the_cli_gives_margins_of_a_map_and_of_random_ones_by_class() {
     use assert_cmd::Command;
     let maze = concat!(env!("CARGO_MANIFEST_DIR"), "/maps/maze.toml");

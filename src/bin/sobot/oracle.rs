@@ -1,10 +1,11 @@
 //! `sobot oracle`: ground truth from a map's geometry.
 
 use crate::common::{parse_seeds, robot_option};
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 use sobot::hal::RobotDescription;
 use sobot::map::{random_map, Map, RandomMapSpec};
+use sobot::sim::Outcome;
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -36,6 +37,10 @@ pub(crate) struct OracleArgs {
     /// maps by margin.
     #[arg(long)]
     pub(crate) margin: bool,
+    /// With --seeds: a batch's results file over those seeds (run with the
+    /// same --robot); count its outcomes on the solvable maps by margin.
+    #[arg(long, value_name = "FILE", requires = "seeds")]
+    pub(crate) results: Option<PathBuf>,
 }
 
 /// The margin classes `--seeds --margin` counts the solvable maps in:
@@ -53,8 +58,16 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
         let robot = given.unwrap_or_else(RobotDescription::khepera_iii);
         let seeds = parse_seeds(args.seeds.as_deref().unwrap_or_default())?;
         let spec = RandomMapSpec::default();
+        let outcomes = match &args.results {
+            Some(path) => Some(read_outcomes(path)?),
+            None => None,
+        };
+        let margins = args.margin || outcomes.is_some();
         let (mut counts, mut slowest, mut total) = ([0u64; 3], 0.0f64, 0.0f64);
         let mut by_margin = [0u64; MARGIN_CLASSES_M.len()];
+        // Per margin class, the maps with a results row, and each outcome's count.
+        let mut results_by_margin = [(0u64, [0u64; Outcome::ALL.len()]); MARGIN_CLASSES_M.len()];
+        let mut not_in_results = 0u64;
         for seed in seeds.clone() {
             let map = random_map(seed, &spec, &robot);
             let started = std::time::Instant::now();
@@ -66,22 +79,29 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
                 Solvability::No => 1,
                 Solvability::Unknown => 2,
             }] += 1;
-            if args.margin {
+            if margins {
                 let placement = &map.placements()[0];
-                let m = margin(
-                    &map.obstacles,
-                    placement,
-                    &robot,
-                    goal_radius_m,
-                    verdict.robots.first(),
-                );
+                let first = verdict.robots.first();
+                let m = margin(&map.obstacles, placement, &robot, goal_radius_m, first);
                 if let Some(m) = m {
-                    by_margin[MARGIN_CLASSES_M
+                    let class = MARGIN_CLASSES_M
                         .iter()
                         .position(|&top| m < top)
-                        .unwrap_or(0)] += 1;
+                        .unwrap_or(0);
+                    by_margin[class] += 1;
+                    match outcomes.as_ref().map(|o| o.get(map.display_name())) {
+                        Some(Some(outcome)) => {
+                            let (maps, each) = &mut results_by_margin[class];
+                            *maps += 1;
+                            each[Outcome::ALL.iter().position(|o| o == outcome).unwrap_or(0)] += 1;
+                        }
+                        Some(None) => not_in_results += 1,
+                        None => {}
+                    }
                 }
-                print_margin(map.display_name(), verdict.solvable, m, args.json);
+                if args.margin {
+                    print_margin(map.display_name(), verdict.solvable, m, args.json);
+                }
             }
         }
         let n = seeds.end - seeds.start;
@@ -92,12 +112,29 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
                 "maps": n, "yes": counts[0], "no": counts[1], "unknown": counts[2],
                 "mean_ms": mean_ms, "max_ms": 1e3 * slowest,
             });
-            if args.margin {
+            if margins {
                 v["yes_by_margin_mm"] = margin_classes(&by_margin)
                     .into_iter()
                     .map(|(class, count)| (class, serde_json::json!(count)))
                     .collect::<serde_json::Map<_, _>>()
                     .into();
+            }
+            if outcomes.is_some() {
+                let names = margin_classes(&by_margin)
+                    .into_iter()
+                    .map(|(class, _)| class);
+                v["results_by_margin_mm"] = names
+                    .zip(&results_by_margin)
+                    .map(|(class, (maps, each))| {
+                        let mut o = serde_json::json!({ "maps": maps });
+                        for (outcome, count) in Outcome::ALL.iter().zip(each) {
+                            o[outcome.name()] = serde_json::json!(count);
+                        }
+                        (class, o)
+                    })
+                    .collect::<serde_json::Map<_, _>>()
+                    .into();
+                v["yes_not_in_results"] = serde_json::json!(not_in_results);
             }
             println!("{v}");
         } else {
@@ -112,12 +149,34 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
                 share(counts[2]),
                 1e3 * slowest
             );
-            if args.margin {
+            if margins {
                 let classes: Vec<String> = margin_classes(&by_margin)
                     .into_iter()
                     .map(|(class, count)| format!("{class} mm {count}"))
                     .collect();
                 println!("yes maps by margin: {}", classes.join(", "));
+            }
+            if let Some(path) = &args.results {
+                println!("{} on the yes maps, by margin:", path.display());
+                let names = margin_classes(&by_margin)
+                    .into_iter()
+                    .map(|(class, _)| class);
+                for (class, (maps, each)) in names.zip(&results_by_margin) {
+                    let parts: Vec<String> = Outcome::ALL
+                        .iter()
+                        .zip(each)
+                        .map(|(o, &c)| match (o, *maps) {
+                            (Outcome::Goal, n) if n > 0 => {
+                                format!("goal {c} ({:.1}%)", 100.0 * c as f64 / n as f64)
+                            }
+                            _ => format!("{} {c}", o.name()),
+                        })
+                        .collect();
+                    println!("  {class} mm: {maps} maps, {}", parts.join(", "));
+                }
+                if not_in_results > 0 {
+                    println!("  ({not_in_results} yes maps have no row in it)");
+                }
             }
         }
         return Ok(());
@@ -191,6 +250,20 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Each map's outcome in the results file at `path`, by map name.
+fn read_outcomes(path: &std::path::Path) -> Result<std::collections::HashMap<String, Outcome>> {
+    if !path.is_file() {
+        bail!("--results {}: no such results file", path.display());
+    }
+    let recovered = sobot::batch::read_results(path)
+        .with_context(|| format!("--results {}", path.display()))?;
+    Ok(recovered
+        .rows
+        .into_iter()
+        .map(|row| (row.map, row.outcome))
+        .collect())
 }
 
 /// One random map's margin, as a line: a sentence, or a JSON object.
