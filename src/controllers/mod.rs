@@ -32,6 +32,34 @@ pub struct Command {
     pub omega_rad_s: f64,
 }
 
+impl Command {
+    /// The command with both its speed and its turn rate times `s`: the
+    /// same motion, `s` times as fast.
+    pub fn scaled(self, s: f64) -> Command {
+        Command {
+            v_m_s: self.v_m_s * s,
+            omega_rad_s: self.omega_rad_s * s,
+        }
+    }
+
+    /// The largest fraction of the command (to 1/128, by seven halvings)
+    /// whose [`Command::scaled`] `keeps` accepts, for a test that accepts
+    /// standing still (0) and more readily the less of the command it is
+    /// given; 0 when only standing still passes.
+    pub fn largest_kept_fraction(self, keeps: impl Fn(Command) -> bool) -> f64 {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..7 {
+            let mid = 0.5 * (lo + hi);
+            if keeps(self.scaled(mid)) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+}
+
 /// A heading tracker's gains: a PID on the heading angle, and the speed
 /// law `v = v_max / (|ω| + 1)^speed_exponent`.
 #[derive(Debug, Clone, Copy, PartialEq)]

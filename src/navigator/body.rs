@@ -353,20 +353,8 @@ impl BodyCheck {
         if self.keeps(grid, command) {
             return (command, 1.0);
         }
-        let scaled = |s: f64| Command {
-            v_m_s: command.v_m_s * s,
-            omega_rad_s: command.omega_rad_s * s,
-        };
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..7 {
-            let mid = 0.5 * (lo + hi);
-            if self.keeps(grid, scaled(mid)) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        (scaled(lo), lo)
+        let lo = command.largest_kept_fraction(|c| self.keeps(grid, c));
+        (command.scaled(lo), lo)
     }
 }
 

@@ -478,27 +478,15 @@ impl ClearanceGuard {
         if !(relevant && finite) || self.keeps(command) {
             return (command, None);
         }
-        let scaled = |s: f64| Command {
-            v_m_s: command.v_m_s * s,
-            omega_rad_s: command.omega_rad_s * s,
-        };
-        // Bisection: `lo` always keeps the clearance (0 does: no motion).
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..7 {
-            let mid = 0.5 * (lo + hi);
-            if self.keeps(scaled(mid)) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
+        // Standing still (0) always keeps the clearance.
+        let lo = command.largest_kept_fraction(|c| self.keeps(c));
         let nearest = self
             .sensed
             .iter()
             .min_by(|a, b| a.now.total_cmp(&b.now))
             .map_or_else(Vector2::zeros, |s| s.at);
         (
-            scaled(lo),
+            command.scaled(lo),
             Some(Intervention {
                 asked: command,
                 scale: lo,
