@@ -3,7 +3,7 @@
 //! arrows, and picking samples by robot and by time.
 
 use super::view::{self, bounds_of, clip_polygon, Bounds, Grid, View};
-use crate::draw::canvas::{circle_path, poly_path, rgb, stroke, Canvas, Rgba};
+use crate::draw::canvas::{circle_path, poly_path, rgb, stroke, Canvas, Rgba, Stroke};
 use crate::geometry::Pose;
 use crate::hal::RobotDescription;
 use crate::obstacle::Obstacle;
@@ -159,6 +159,33 @@ pub(crate) fn obstacle_bounds(o: &Obstacle) -> Bounds {
             } else {
                 Bounds::EMPTY
             }
+        }
+    }
+}
+
+/// The paths of `paths` with points in them: the oracle's shortest paths
+/// a picture draws (a robot without one has an empty path).
+pub(crate) fn drawn_paths(paths: &[Vec<[f64; 2]>]) -> Vec<&[[f64; 2]]> {
+    paths
+        .iter()
+        .filter(|p| !p.is_empty())
+        .map(|p| p.as_slice())
+        .collect()
+}
+
+/// Each of `paths` (world frame) as one polyline, stroked in `color`.
+pub(crate) fn draw_polylines(
+    c: &mut Canvas,
+    proj: &Proj,
+    paths: &[&[[f64; 2]]],
+    color: Rgba,
+    st: &Stroke,
+    anti_alias: bool,
+) {
+    for path in paths {
+        let px: Vec<(f32, f32)> = path.iter().map(|&p| proj.px(p)).collect();
+        if let Some(line) = poly_path(&px, false) {
+            c.stroke(&line, color, st, anti_alias);
         }
     }
 }

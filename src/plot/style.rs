@@ -2,7 +2,7 @@
 
 use crate::draw::canvas::{rgb, Rgba};
 
-pub(super) fn with_alpha(c: [u8; 3], a: u8) -> Rgba {
+pub(super) const fn with_alpha(c: [u8; 3], a: u8) -> Rgba {
     [c[0], c[1], c[2], a]
 }
 
@@ -15,3 +15,5 @@ pub(super) const FRAME: Rgba = rgb(110, 110, 110);
 pub(super) const OBSTACLE_FILL: Rgba = rgb(168, 168, 168);
 pub(super) const OBSTACLE_EDGE: Rgba = rgb(90, 90, 90);
 pub(super) const GOAL: [u8; 3] = [44, 160, 44];
+/// The evaluation oracle's shortest path, when a picture is given one.
+pub(super) const SHORTEST: [u8; 3] = [20, 70, 170];

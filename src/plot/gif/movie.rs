@@ -4,11 +4,12 @@
 
 use super::super::annotations::draw_annotations;
 use super::super::scene::{
-    at_step, draw_body, draw_goal_marker, draw_grid_lines, draw_obstacles, draw_rays, finite_pose,
-    obstacle_bounds, Body, BodyStyle, Proj, RayStyle,
+    at_step, draw_body, draw_goal_marker, draw_grid_lines, draw_obstacles, draw_polylines,
+    draw_rays, drawn_paths, finite_pose, obstacle_bounds, Body, BodyStyle, Proj, RayStyle,
 };
 use super::super::style::{
-    AXIS_TEXT, FRAME, GOAL, GRID_MAJOR, GRID_MINOR, INK, OBSTACLE_EDGE, OBSTACLE_FILL, WHITE,
+    AXIS_TEXT, FRAME, GOAL, GRID_MAJOR, GRID_MINOR, INK, OBSTACLE_EDGE, OBSTACLE_FILL,
+    SHORTEST as SHORTEST_RGB, WHITE,
 };
 use super::super::tracks::{core_bounds, tracks, Robots, GOAL_RADIUS_M};
 use super::super::view::{scale_bar, Bounds, Polylines, View};
@@ -80,7 +81,7 @@ pub(super) enum Swatch {
 
 /// The oracle's shortest path, when the movie is given one: the plot's
 /// colour, without its translucency (the palette has no blends of it).
-pub(super) const SHORTEST: Rgba = rgb(20, 70, 170);
+pub(super) const SHORTEST: Rgba = rgb(SHORTEST_RGB[0], SHORTEST_RGB[1], SHORTEST_RGB[2]);
 const SHORTEST_DASH: [f32; 2] = [6.0, 4.0];
 const SHORTEST_WIDTH: f32 = 1.5;
 
@@ -118,11 +119,7 @@ impl<'a> Movie<'a> {
         shortest: &'a [Vec<[f64; 2]>],
     ) -> Result<Movie<'a>, PlotError> {
         let descriptions = Robots::new(robots)?;
-        let shortest: Vec<&[[f64; 2]]> = shortest
-            .iter()
-            .filter(|p| !p.is_empty())
-            .map(|p| p.as_slice())
-            .collect();
+        let shortest = drawn_paths(shortest);
         let goal_radius_m = GOAL_RADIUS_M;
         // The first robot's body sizes the arrows and the legend.
         let body = descriptions.body(0).clone();
@@ -223,12 +220,7 @@ impl<'a> Movie<'a> {
             draw_goal_marker(&mut c, &self.proj, g, self.goal_radius_m, goal_tint(), line);
         }
         let dashed = stroke(SHORTEST_WIDTH, Some(SHORTEST_DASH));
-        for path in &self.shortest {
-            let px: Vec<(f32, f32)> = path.iter().map(|&p| self.proj.px(p)).collect();
-            if let Some(line) = poly_path(&px, false) {
-                c.stroke(&line, SHORTEST, &dashed, false);
-            }
-        }
+        draw_polylines(&mut c, &self.proj, &self.shortest, SHORTEST, &dashed, false);
         for (i, start) in self.starts.iter().enumerate() {
             let Some(start) = start else { continue };
             let style = BodyStyle {

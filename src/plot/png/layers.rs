@@ -4,8 +4,8 @@
 use super::super::annotations::draw_annotations;
 use super::super::outcome_color;
 use super::super::scene::{
-    draw_body, draw_goal_marker, draw_grid_lines, draw_obstacles, draw_rays, BodyStyle, Proj,
-    RayStyle,
+    draw_body, draw_goal_marker, draw_grid_lines, draw_obstacles, draw_polylines, draw_rays,
+    BodyStyle, Proj, RayStyle,
 };
 use super::super::sonar;
 use super::super::style::{
@@ -70,12 +70,7 @@ impl Plot<'_> {
     /// The oracle's shortest paths, dashed (under the paths driven).
     fn draw_shortest(&self, c: &mut Canvas, proj: &Proj) {
         let dashed = stroke(SHORTEST_WIDTH, Some(SHORTEST_DASH));
-        for path in &self.shortest {
-            let px: Vec<(f32, f32)> = path.iter().map(|&p| proj.px(p)).collect();
-            if let Some(line) = poly_path(&px, false) {
-                c.stroke(&line, SHORTEST, &dashed, true);
-            }
-        }
+        draw_polylines(c, proj, &self.shortest, SHORTEST, &dashed, true);
     }
 
     pub(super) fn draw_paths(&self, c: &mut Canvas, proj: &Proj) {

@@ -8,8 +8,8 @@ mod legend;
 pub(crate) mod tests;
 
 use super::annotations::legend_entries;
-use super::scene::{at_time, finite_pose, obstacle_bounds, Body, Proj};
-use super::style::{AXIS_TEXT, FRAME, WHITE};
+use super::scene::{at_time, drawn_paths, finite_pose, obstacle_bounds, Body, Proj};
+use super::style::{with_alpha, AXIS_TEXT, FRAME, SHORTEST as SHORTEST_RGB, WHITE};
 use super::tracks::{core_bounds, tracks, Robots, Track, GOAL_RADIUS_M};
 use super::view::{Bounds, View};
 use super::{goals_of, states_of, PlotError};
@@ -24,7 +24,7 @@ const ESTIMATE_DASH: [f32; 2] = [3.0, 5.0];
 const ESTIMATE_WIDTH: f32 = 1.1;
 const PATH_WIDTH: f32 = 3.0;
 /// The oracle's shortest path, when the plot is given one.
-const SHORTEST: Rgba = [20, 70, 170, 230];
+const SHORTEST: Rgba = with_alpha(SHORTEST_RGB, 230);
 const SHORTEST_DASH: [f32; 2] = [9.0, 5.0];
 const SHORTEST_WIDTH: f32 = 2.0;
 /// The robot where the snapshot caught it, when that is not its end.
@@ -249,11 +249,7 @@ impl<'a> Plot<'a> {
         shortest: &'a [Vec<[f64; 2]>],
     ) -> Result<Plot<'a>, PlotError> {
         let robots = Robots::new(robots)?;
-        let shortest: Vec<&[[f64; 2]]> = shortest
-            .iter()
-            .filter(|p| !p.is_empty())
-            .map(|p| p.as_slice())
-            .collect();
+        let shortest = drawn_paths(shortest);
         let goal_radius_m = GOAL_RADIUS_M;
         // The first robot's body sizes the labels, arrows and legend icon.
         let body = robots.body(0).clone();
