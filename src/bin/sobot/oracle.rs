@@ -65,8 +65,8 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
         let margins = args.margin || outcomes.is_some();
         let (mut counts, mut slowest, mut total) = ([0u64; 3], 0.0f64, 0.0f64);
         let mut by_margin = [0u64; MARGIN_CLASSES_M.len()];
-        // Per margin class, the maps with a results row, and each outcome's count.
-        let mut results_by_margin = [(0u64, [0u64; Outcome::ALL.len()]); MARGIN_CLASSES_M.len()];
+        // Per margin class, each outcome's count in the results.
+        let mut results_by_margin = [[0u64; Outcome::ALL.len()]; MARGIN_CLASSES_M.len()];
         let mut not_in_results = 0u64;
         for seed in seeds.clone() {
             let map = random_map(seed, &spec, &robot);
@@ -91,9 +91,8 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
                     by_margin[class] += 1;
                     match outcomes.as_ref().map(|o| o.get(map.display_name())) {
                         Some(Some(outcome)) => {
-                            let (maps, each) = &mut results_by_margin[class];
-                            *maps += 1;
-                            each[Outcome::ALL.iter().position(|o| o == outcome).unwrap_or(0)] += 1;
+                            let k = Outcome::ALL.iter().position(|o| o == outcome).unwrap_or(0);
+                            results_by_margin[class][k] += 1;
                         }
                         Some(None) => not_in_results += 1,
                         None => {}
@@ -125,7 +124,8 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
                     .map(|(class, _)| class);
                 v["results_by_margin_mm"] = names
                     .zip(&results_by_margin)
-                    .map(|(class, (maps, each))| {
+                    .map(|(class, each)| {
+                        let maps: u64 = each.iter().sum();
                         let mut o = serde_json::json!({ "maps": maps });
                         for (outcome, count) in Outcome::ALL.iter().zip(each) {
                             o[outcome.name()] = serde_json::json!(count);
@@ -161,11 +161,12 @@ pub(crate) fn oracle(args: &OracleArgs) -> Result<()> {
                 let names = margin_classes(&by_margin)
                     .into_iter()
                     .map(|(class, _)| class);
-                for (class, (maps, each)) in names.zip(&results_by_margin) {
+                for (class, each) in names.zip(&results_by_margin) {
+                    let maps: u64 = each.iter().sum();
                     let parts: Vec<String> = Outcome::ALL
                         .iter()
                         .zip(each)
-                        .map(|(o, &c)| match (o, *maps) {
+                        .map(|(o, &c)| match (o, maps) {
                             (Outcome::Goal, n) if n > 0 => {
                                 format!("goal {c} ({:.1}%)", 100.0 * c as f64 / n as f64)
                             }
