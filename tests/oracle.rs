@@ -52,6 +52,19 @@ fn json_of(out: &std::process::Output) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
+/// Asserts that `sobot ARGS` is refused (exit 2, nothing on standard
+/// output) with a message naming `named`.
+fn assert_refused_naming(args: &[&str], named: &str) {
+    let out = assert_cmd::Command::cargo_bin("sobot")
+        .unwrap()
+        .args(args)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&out.stderr).contains(named));
+}
+
 fn only(verdict: &OracleVerdict) -> &RobotVerdict {
     assert_eq!(verdict.robots.len(), 1);
     &verdict.robots[0]
@@ -708,14 +721,7 @@ fn the_cli_prints_the_verdict_of_a_map_and_counts_random_ones() {
         .sum();
     assert_eq!(total, 20);
 
-    let missing = Command::cargo_bin("sobot")
-        .unwrap()
-        .args(["oracle", "--map", "no-such-map.toml"])
-        .output()
-        .unwrap();
-    assert_eq!(missing.status.code(), Some(2));
-    assert!(missing.stdout.is_empty());
-    assert!(String::from_utf8_lossy(&missing.stderr).contains("no-such-map.toml"));
+    assert_refused_naming(&["oracle", "--map", "no-such-map.toml"], "no-such-map.toml");
 }
 
 #[test]
@@ -790,20 +796,16 @@ fn the_cli_counts_a_batchs_outcomes_by_margin() {
     assert_eq!(sum("goal"), goals_on_yes);
     assert_eq!(v["yes_not_in_results"], 0);
 
-    let missing = Command::cargo_bin("sobot")
-        .unwrap()
-        .args([
+    assert_refused_naming(
+        &[
             "oracle",
             "--seeds",
             "0..5",
             "--results",
             "no-such-results.csv",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(missing.status.code(), Some(2));
-    assert!(missing.stdout.is_empty());
-    assert!(String::from_utf8_lossy(&missing.stderr).contains("no-such-results.csv"));
+        ],
+        "no-such-results.csv",
+    );
 }
 
 #[test]
